@@ -1,0 +1,3 @@
+# Benchmarks: opt-in executables, run with one command each (see docs/benchmarks.md).
+add_subdirectory(pd)
+add_subdirectory(interp)

@@ -1,0 +1,114 @@
+// The wire protocol between the OpenFOAM adapter (fluid side, MPMD app 0) and the engine (app 1).
+//
+// Plain MPI + std::vector, no OpenFOAM and no engine types: both programs link this one library, so the
+// message layout is written down once. Every exchange is a *phase* in which every rank of each side sends
+// exactly one message to, and receives exactly one message from, every rank of the other side (non-blocking,
+// polled with a timeout), so no rank can be served twice in a phase and no phase can deadlock.
+//
+//   start-up   hello (fluid leader -> engine leader), engine hello (engine leader -> fluid leader),
+//              then a regroup phase;
+//   regroup    engine ranks -> all fluid ranks: their active boxes; fluid ranks -> engine ranks: the
+//              geometry (centre, volume, bounding box) of the cells overlapping each engine rank's box;
+//   step       fluid -> engine: header + u of the listed cells; engine -> fluid: header + partial sums
+//              (sum alpha V, sum alpha u_s V over the engine rank's own pMesh cells/particles) for the same
+//              cells; the fluid adds the partial sums of all engine ranks and divides by V(BB(C_i)), the
+//              denominator of (37) (the pMesh covers every cell's bounding box, so it is known locally);
+//   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
+//
+// A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
+// rank of both programs); a side that waits longer than the timeout for the other aborts likewise.
+#pragma once
+
+#include <mpi.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tfsi::coupling {
+
+constexpr int protocol_version = 1;
+constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
+constexpr int engine_app = 1;  // MPI_APPNUM of the engine
+
+// Doubles per cell in each message body.
+constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
+constexpr int velocity_stride = 3;   // u_f(3)
+constexpr int solid_stride = 4;      // sum alpha V(overlap), sum alpha u_s V(overlap) (3)
+constexpr int header_size = 8;       // doubles at the head of every step message
+
+enum class Command : int { step = 1, stop = 2 };
+
+// Fluid leader -> engine leader at start-up (fixed-size, sent as bytes).
+struct FluidHello {
+  std::int32_t version = protocol_version;
+  std::int32_t n_fluid_ranks = 0;
+  double start_time = 0;
+  double end_time = 0;
+  double dt = 0;
+  double write_interval = -1;  // seconds between OpenFOAM writes, or -1 if not time-based
+  char case_dir[1024] = {};
+};
+
+// Engine leader -> fluid leader at start-up.
+struct EngineHello {
+  std::int32_t version = protocol_version;
+  std::int32_t n_engine_ranks = 0;
+  std::int32_t sharpening = 0;  // 0 none, 1 power (alpha^p), 2 tanh
+  std::int32_t pad = 0;
+  double sharpening_parameter = 1;  // exponent m (power) or width l_w (tanh), eq. (58)
+  double sharpening_threshold = 0.5;  // alpha_t (tanh), eq. (58)
+  double timeout_s = 600;
+  char run_name[256] = {};
+};
+
+// Header of every step message, both directions (header_size doubles).
+struct StepHeader {
+  double command = static_cast<double>(Command::step);  // fluid -> engine
+  double time_index = 0;                               // OpenFOAM time index of the fluid state sent
+  double time = 0;                                     // time of the fluid state sent
+  double dt = 0;                                       // the step about to be taken
+  double regroup = 0;                                  // engine -> fluid: 1 = redo the regroup phase next
+  double n_cells = 0;                                  // cells in the body of this message
+  double solid_slip = 0;   // fluid -> engine: max |u - u_s| over cells with alpha_s >= 0.999 (all fluid ranks)
+  double solid_cells = 0;  // fluid -> engine: number of such cells
+  std::array<double, header_size> pack() const;
+  static StepHeader unpack(const double* p);
+};
+
+// MPI_COMM_WORLD split by MPI_APPNUM (collective over the real world; each program calls it once).
+MPI_Comm split_app_world();
+
+// Intercommunicator between the fluid and engine app communicators (collective over the real world).
+MPI_Comm connect(MPI_Comm app_comm, int my_app);
+
+// Polls outstanding requests until all complete; after timeout_s prints `what` and aborts the job.
+void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::string& what);
+
+// One phase, sending side: sends[p] goes to remote rank p (every remote rank gets exactly one message).
+void send_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag, double timeout_s,
+              const std::string& what);
+// One phase, receiving side: recvs[p] (pre-sized to the expected length) from every remote rank p.
+void recv_all(MPI_Comm inter, std::vector<std::vector<double>>& recvs, int tag, double timeout_s,
+              const std::string& what);
+// The same with lengths unknown to the receiver: the lengths travel first.
+void send_all_sized(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag,
+                    double timeout_s, const std::string& what);
+void recv_all_sized(MPI_Comm inter, std::vector<std::vector<double>>& recvs, int tag, double timeout_s,
+                    const std::string& what);
+
+// Leader-to-leader fixed-size message, then broadcast inside the receiving side's app communicator.
+void send_to_remote_leader(MPI_Comm inter, MPI_Comm app, const void* data, int bytes, int tag,
+                           double timeout_s, const std::string& what);
+void recv_from_remote_leader(MPI_Comm inter, MPI_Comm app, void* data, int bytes, int tag,
+                             double timeout_s, const std::string& what);
+
+// Print "[side] message" on stderr and end the whole job (both programs) with `code`.
+[[noreturn]] void abort_job(const std::string& side, const std::string& message, int code);
+
+// Message tags.
+enum Tag : int { tag_hello = 101, tag_engine_hello = 102, tag_boxes = 103, tag_geometry = 104,
+                 tag_velocity = 105, tag_solid = 106 };
+
+}  // namespace tfsi::coupling

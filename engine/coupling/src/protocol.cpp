@@ -1,0 +1,157 @@
+#include "tfsi/coupling/protocol.hpp"
+
+#include <chrono>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
+
+namespace tfsi::coupling {
+
+std::array<double, header_size> StepHeader::pack() const {
+  return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells};
+}
+
+StepHeader StepHeader::unpack(const double* p) {
+  StepHeader h;
+  h.command = p[0];
+  h.time_index = p[1];
+  h.time = p[2];
+  h.dt = p[3];
+  h.regroup = p[4];
+  h.n_cells = p[5];
+  h.solid_slip = p[6];
+  h.solid_cells = p[7];
+  return h;
+}
+
+MPI_Comm split_app_world() {
+  int* appnum = nullptr;
+  int found = 0, rank = 0;
+  MPI_Comm_get_attr(MPI_COMM_WORLD, MPI_APPNUM, &appnum, &found);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm app = MPI_COMM_NULL;
+  MPI_Comm_split(MPI_COMM_WORLD, found ? *appnum : 0, rank, &app);
+  return app;
+}
+
+MPI_Comm connect(MPI_Comm app_comm, int my_app) {
+  // World rank of each app's leader: one MIN-reduction over the real world, the same call on both sides.
+  int world_rank = 0, app_rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &world_rank);
+  MPI_Comm_rank(app_comm, &app_rank);
+  int leaders[2] = {INT_MAX, INT_MAX};
+  if (app_rank == 0 && (my_app == fluid_app || my_app == engine_app)) leaders[my_app] = world_rank;
+  int global[2];
+  MPI_Allreduce(leaders, global, 2, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (global[0] == INT_MAX || global[1] == INT_MAX) {
+    abort_job(my_app == fluid_app ? "tfsi adapter" : "tfsi engine",
+              "the MPMD job lacks a fluid or an engine program: launch it as "
+              "`mpirun -np N pimpleFoam ... : -np M tfsi-engine run.yaml` (see `tfsi run --help`)",
+              3);
+  }
+  const int remote_leader = global[my_app == fluid_app ? engine_app : fluid_app];
+  MPI_Comm inter = MPI_COMM_NULL;
+  MPI_Intercomm_create(app_comm, 0, MPI_COMM_WORLD, remote_leader, 4242, &inter);
+  return inter;
+}
+
+void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::string& what) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  int done = 0;
+  auto pause = std::chrono::microseconds(1);
+  while (true) {
+    MPI_Testall(static_cast<int>(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE);
+    if (done) return;
+    const double waited = std::chrono::duration<double>(clock::now() - start).count();
+    if (waited > timeout_s) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "timed out after %.0f s waiting for %s (coupling.timeout_s)",
+                    timeout_s, what.c_str());
+      abort_job("tfsi", buf, 4);
+    }
+    // Spin briefly, then back off to at most 1 ms so an idle side does not steal a core.
+    if (waited > 1e-3) {
+      std::this_thread::sleep_for(pause);
+      if (pause < std::chrono::microseconds(1000)) pause *= 2;
+    }
+  }
+}
+
+namespace {
+int remote_size(MPI_Comm inter) {
+  int remote = 0;
+  MPI_Comm_remote_size(inter, &remote);
+  return remote;
+}
+}  // namespace
+
+void send_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag, double timeout_s,
+              const std::string& what) {
+  const int remote = remote_size(inter);
+  std::vector<MPI_Request> req(remote);
+  for (int p = 0; p < remote; ++p)
+    MPI_Isend(sends[p].data(), static_cast<int>(sends[p].size()), MPI_DOUBLE, p, tag, inter, &req[p]);
+  wait_all(req, timeout_s, what);
+}
+
+void recv_all(MPI_Comm inter, std::vector<std::vector<double>>& recvs, int tag, double timeout_s,
+              const std::string& what) {
+  const int remote = remote_size(inter);
+  std::vector<MPI_Request> req(remote);
+  for (int p = 0; p < remote; ++p)
+    MPI_Irecv(recvs[p].data(), static_cast<int>(recvs[p].size()), MPI_DOUBLE, p, tag, inter, &req[p]);
+  wait_all(req, timeout_s, what);
+}
+
+void send_all_sized(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag,
+                    double timeout_s, const std::string& what) {
+  const int remote = remote_size(inter);
+  std::vector<std::vector<double>> counts(remote);
+  for (int p = 0; p < remote; ++p) counts[p] = {static_cast<double>(sends[p].size())};
+  send_all(inter, counts, tag + 1000, timeout_s, what + " (lengths)");
+  send_all(inter, sends, tag, timeout_s, what);
+}
+
+void recv_all_sized(MPI_Comm inter, std::vector<std::vector<double>>& recvs, int tag, double timeout_s,
+                    const std::string& what) {
+  const int remote = remote_size(inter);
+  std::vector<std::vector<double>> counts(remote, std::vector<double>(1));
+  recv_all(inter, counts, tag + 1000, timeout_s, what + " (lengths)");
+  recvs.assign(remote, {});
+  for (int p = 0; p < remote; ++p) recvs[p].resize(static_cast<std::size_t>(counts[p][0]));
+  recv_all(inter, recvs, tag, timeout_s, what);
+}
+
+void send_to_remote_leader(MPI_Comm inter, MPI_Comm app, const void* data, int bytes, int tag,
+                           double timeout_s, const std::string& what) {
+  int rank = 0;
+  MPI_Comm_rank(app, &rank);
+  if (rank != 0) return;
+  std::vector<MPI_Request> req(1);
+  MPI_Isend(data, bytes, MPI_BYTE, 0, tag, inter, &req[0]);
+  wait_all(req, timeout_s, what);
+}
+
+void recv_from_remote_leader(MPI_Comm inter, MPI_Comm app, void* data, int bytes, int tag,
+                             double timeout_s, const std::string& what) {
+  int rank = 0;
+  MPI_Comm_rank(app, &rank);
+  if (rank == 0) {
+    std::vector<MPI_Request> req(1);
+    MPI_Irecv(data, bytes, MPI_BYTE, 0, tag, inter, &req[0]);
+    wait_all(req, timeout_s, what);
+  }
+  MPI_Bcast(data, bytes, MPI_BYTE, 0, app);
+}
+
+void abort_job(const std::string& side, const std::string& message, int code) {
+  std::fprintf(stderr, "\n[%s] FATAL: %s\n", side.c_str(), message.c_str());
+  std::fflush(stderr);
+  std::fflush(stdout);
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::_Exit(code);
+}
+
+}  // namespace tfsi::coupling

@@ -1,0 +1,328 @@
+#include "coupled_run.hpp"
+
+#include "rigid_cloud.hpp"
+#include "tfsi/coupling/protocol.hpp"
+#include "tfsi/output/particle_writer.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace tfsi::engine {
+
+namespace cpl = tfsi::coupling;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const side = "tfsi engine";
+
+// What the fluid ranks told us in the last regroup phase, per fluid rank.
+struct FluidCells {
+  std::vector<double> bb_min, bb_max;  // 3 per cell
+  std::size_t size() const { return bb_min.size() / 3; }
+};
+
+struct MeshTotals {
+  double cells = 0;
+  double volume = 0;
+};
+
+class EngineRun {
+ public:
+  EngineRun(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter)
+      : cfg_(cfg), app_(app), inter_(inter), timeout_(cfg.coupling.timeout_s) {
+    MPI_Comm_rank(app_, &rank_);
+    MPI_Comm_size(app_, &size_);
+    MPI_Comm_remote_size(inter_, &n_fluid_);
+  }
+
+  int run() {
+    handshake();
+    make_particles();
+    open_output();
+    regroup();
+    write_output(hello_.start_time, 0);
+    const auto wall0 = std::chrono::steady_clock::now();
+    auto last_print = wall0;
+    long step = 0;
+    double t = hello_.start_time;
+    while (true) {
+      const cpl::StepHeader h = receive_velocity();
+      if (static_cast<cpl::Command>(static_cast<int>(h.command)) == cpl::Command::stop) {
+        log_row(step, h.time, 0, h);
+        acknowledge_stop();
+        write_output(h.time, step, /*final_output=*/true);
+        write_summary(step, h, wall0);
+        if (rank_ == 0)
+          std::printf("[tfsi engine] stop received at t = %g s after %ld steps; output in %s\n", h.time, step,
+                      cfg_.run.output_dir.c_str());
+        return 0;
+      }
+      t = h.time;
+      const double dt = h.dt;
+      // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
+      advance_prescribed(cloud_, cfg_.bodies, t, dt);
+      const int regroup_here = announced_.contains(particle_box(cloud_, 0.0)) ? 0 : 1;
+      send_solid(regroup_here);
+      ++step;
+      log_row(step, t + dt, dt, h);
+      write_output(t + dt, step);
+      int regroup_any = 0;
+      MPI_Allreduce(&regroup_here, &regroup_any, 1, MPI_INT, MPI_MAX, app_);
+      if (regroup_any) regroup();
+
+      const auto now = std::chrono::steady_clock::now();
+      if (rank_ == 0 && cfg_.run.progress != config::ProgressMode::Off &&
+          std::chrono::duration<double>(now - last_print).count() > 1.0) {
+        last_print = now;
+        const double wall = std::chrono::duration<double>(now - wall0).count();
+        const double rate = step / std::max(wall, 1e-9);
+        const double eta = (hello_.end_time - (t + dt)) / std::max(dt, 1e-300) / std::max(rate, 1e-9);
+        std::printf("[tfsi engine] t = %.6g s  step %ld  %.1f steps/s  ETA %.0f s  cells %ld  slip %.3g m/s\n",
+                    t + dt, step, rate, eta, exchanged_total_, h.solid_slip);
+        std::fflush(stdout);
+      }
+    }
+  }
+
+ private:
+  void handshake() {
+    cpl::recv_from_remote_leader(inter_, app_, &hello_, sizeof hello_, cpl::tag_hello, timeout_,
+                                 "the fluid's hello");
+    cpl::EngineHello eh;
+    eh.n_engine_ranks = size_;
+    const auto& s = cfg_.forcing.sharpening;
+    switch (s.type) {
+      case config::SharpeningType::Power: eh.sharpening = 1; eh.sharpening_parameter = s.exponent; break;
+      case config::SharpeningType::Tanh:
+        eh.sharpening = 2;
+        eh.sharpening_parameter = s.width;
+        eh.sharpening_threshold = s.threshold;
+        break;
+      case config::SharpeningType::None: eh.sharpening = 0; break;
+    }
+    eh.timeout_s = timeout_;
+    std::snprintf(eh.run_name, sizeof eh.run_name, "%s", cfg_.run.name.c_str());
+    cpl::send_to_remote_leader(inter_, app_, &eh, sizeof eh, cpl::tag_engine_hello, timeout_,
+                               "the fluid (engine hello)");
+    if (hello_.version != cpl::protocol_version)
+      cpl::abort_job(side, "protocol version mismatch: engine " + std::to_string(cpl::protocol_version) +
+                               ", adapter " + std::to_string(hello_.version) + " (rebuild both with setup.sh)",
+                     3);
+    if (hello_.n_fluid_ranks != n_fluid_)
+      cpl::abort_job(side, "the fluid reports " + std::to_string(hello_.n_fluid_ranks) +
+                               " ranks but the intercommunicator has " + std::to_string(n_fluid_), 3);
+    output_interval_ = cfg_.run.output_interval ? *cfg_.run.output_interval : hello_.write_interval;
+    if (rank_ == 0)
+      std::printf("[tfsi engine] run '%s': %d engine rank(s), %d fluid rank(s), case %s, t = [%g, %g] s, "
+                  "dt = %g s, output every %g s\n",
+                  cfg_.run.name.c_str(), size_, n_fluid_, hello_.case_dir, hello_.start_time, hello_.end_time,
+                  hello_.dt, output_interval_);
+  }
+
+  void make_particles() {
+    const RigidCloud global = make_rigid_cloud(cfg_.bodies, cfg_.particles.spacing);
+    if (global.size() == 0)
+      cpl::abort_job(side, "the bodies of " + cfg_.source_file + " hold no particle at spacing " +
+                               std::to_string(cfg_.particles.spacing) + " m (shapes smaller than d_p?)",
+                     2);
+    n_particles_global_ = global.size();
+    cloud_ = partition_slabs(global, rank_, size_);
+    set_prescribed_velocity(cloud_, cfg_.bodies, hello_.start_time);
+    if (rank_ == 0)
+      std::printf("[tfsi engine] %zu particles of %g m in %zu bod%s (static/prescribed: no PD solve)\n",
+                  n_particles_global_, cfg_.particles.spacing, cfg_.bodies.size(),
+                  cfg_.bodies.size() == 1 ? "y" : "ies");
+  }
+
+  void open_output() {
+    const fs::path dir(cfg_.run.output_dir);
+    if (rank_ == 0) {
+      std::error_code ec;
+      fs::create_directories(dir, ec);
+      if (ec) cpl::abort_job(side, "cannot create output folder " + dir.string() + ": " + ec.message(), 5);
+      std::ofstream(dir / (cfg_.run.name + "_resolved.yaml")) << config::resolved_yaml(cfg_);
+      std::ofstream csv(dir / (cfg_.run.name + "_coupling.csv"));
+      csv << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells\n";
+    }
+    MPI_Barrier(app_);
+    writer_ = std::make_unique<output::ParticleWriter>(app_, (dir / (cfg_.run.name + ".h5")).string());
+  }
+
+  void regroup() {
+    announced_ = particle_box(cloud_, cfg_.coupling.active_margin);
+    std::vector<std::vector<double>> boxes(n_fluid_);
+    for (auto& b : boxes)
+      b = {announced_.valid ? 1.0 : 0.0, announced_.min[0], announced_.min[1], announced_.min[2],
+           announced_.max[0], announced_.max[1], announced_.max[2]};
+    cpl::send_all(inter_, boxes, cpl::tag_boxes, timeout_, "the fluid (active boxes)");
+    std::vector<std::vector<double>> geo;
+    cpl::recv_all_sized(inter_, geo, cpl::tag_geometry, timeout_, "the fluid's cell geometry");
+    cells_.assign(n_fluid_, {});
+    totals_ = {};
+    long exchanged = 0;
+    for (int f = 0; f < n_fluid_; ++f) {
+      const std::vector<double>& g = geo[f];
+      totals_.cells += g[0];
+      totals_.volume += g[1];
+      const std::size_t n = static_cast<std::size_t>(g[2]);
+      if (g.size() != 3 + n * cpl::geometry_stride)
+        cpl::abort_job(side, "malformed geometry message from fluid rank " + std::to_string(f), 3);
+      FluidCells& c = cells_[f];
+      c.bb_min.resize(3 * n);
+      c.bb_max.resize(3 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double* q = &g[3 + i * cpl::geometry_stride];
+        for (int k = 0; k < 3; ++k) {
+          c.bb_min[3 * i + k] = q[4 + k];
+          c.bb_max[3 * i + k] = q[7 + k];
+        }
+      }
+      exchanged += static_cast<long>(n);
+    }
+    MPI_Allreduce(&exchanged, &exchanged_total_, 1, MPI_LONG, MPI_SUM, app_);
+    ++regroups_;
+    if (rank_ == 0)
+      std::printf("[tfsi engine] regroup %d: fluid mesh %.0f cells, volume %.10g m^3; %ld cells overlap the "
+                  "active region\n",
+                  regroups_, totals_.cells, totals_.volume, exchanged_total_);
+  }
+
+  cpl::StepHeader receive_velocity() {
+    std::vector<std::vector<double>> msg(n_fluid_);
+    for (int f = 0; f < n_fluid_; ++f) msg[f].resize(cpl::header_size + cpl::velocity_stride * cells_[f].size());
+    // A stop message carries the header only: receive with the step size and accept a shorter message.
+    recv_velocity_phase(msg);
+    const cpl::StepHeader h = cpl::StepHeader::unpack(msg[0].data());
+    for (int f = 0; f < n_fluid_; ++f) {
+      const cpl::StepHeader hf = cpl::StepHeader::unpack(msg[f].data());
+      if (hf.command != h.command || hf.time_index != h.time_index)
+        cpl::abort_job(side, "fluid ranks disagree on the step (rank 0 vs rank " + std::to_string(f) + ")", 3);
+      for (double v : msg[f])
+        if (!std::isfinite(v))
+          cpl::abort_job(side, "non-finite fluid velocity received from fluid rank " + std::to_string(f) +
+                                   " at t = " + std::to_string(h.time) + " s",
+                         6);
+    }
+    return h;
+  }
+
+  void recv_velocity_phase(std::vector<std::vector<double>>& msg) {
+    std::vector<MPI_Request> req(n_fluid_);
+    for (int f = 0; f < n_fluid_; ++f)
+      MPI_Irecv(msg[f].data(), static_cast<int>(msg[f].size()), MPI_DOUBLE, f, cpl::tag_velocity, inter_, &req[f]);
+    cpl::wait_all(req, timeout_, "the fluid's velocity");
+  }
+
+  void send_solid(int regroup) {
+    std::vector<std::vector<double>> out(n_fluid_);
+    for (int f = 0; f < n_fluid_; ++f) {
+      const FluidCells& c = cells_[f];
+      const std::size_t n = c.size();
+      cpl::StepHeader h;
+      h.regroup = regroup;
+      h.n_cells = static_cast<double>(n);
+      const auto head = h.pack();
+      std::vector<double>& o = out[f];
+      o.assign(head.begin(), head.end());
+      o.resize(cpl::header_size + cpl::solid_stride * n);
+      std::vector<double> av(n), auv(3 * n);
+      particle_cell_overlap(cloud_, n, c.bb_min.data(), c.bb_max.data(), av.data(), auv.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        double* q = &o[cpl::header_size + cpl::solid_stride * i];
+        q[0] = av[i];
+        q[1] = auv[3 * i];
+        q[2] = auv[3 * i + 1];
+        q[3] = auv[3 * i + 2];
+      }
+    }
+    cpl::send_all(inter_, out, cpl::tag_solid, timeout_, "the fluid (solid fields)");
+  }
+
+  void acknowledge_stop() {
+    cpl::StepHeader h;
+    h.command = static_cast<double>(cpl::Command::stop);
+    const auto head = h.pack();
+    std::vector<std::vector<double>> out(n_fluid_, std::vector<double>(head.begin(), head.end()));
+    cpl::send_all(inter_, out, cpl::tag_solid, timeout_, "the fluid (stop acknowledgement)");
+  }
+
+  void log_row(long step, double t, double dt, const cpl::StepHeader& h) {
+    if (rank_ != 0) return;
+    std::ofstream csv(fs::path(cfg_.run.output_dir) / (cfg_.run.name + "_coupling.csv"), std::ios::app);
+    char line[512];
+    std::snprintf(line, sizeof line, "%ld,%.12g,%.12g,%ld,%zu,%.12g,%.0f\n", step, t, dt, exchanged_total_,
+                  n_particles_global_, h.solid_slip, h.solid_cells);
+    csv << line;
+  }
+
+  void write_output(double t, long step, bool final_output = false) {
+    const bool due = output_interval_ <= 0 ? false
+                                           : t >= next_output_ - 1e-9 * std::max(1.0, std::fabs(t));
+    if (!(due || final_output || step == 0)) return;
+    if (final_output && last_output_time_ == t && writer_->outputs_written() > 0) return;
+    std::vector<double> disp(cloud_.x.size()), damage(cloud_.size(), 0.0);
+    for (std::size_t k = 0; k < disp.size(); ++k) disp[k] = cloud_.x[k] - cloud_.x0[k];
+    std::vector<double> body(cloud_.body.begin(), cloud_.body.end());
+    output::ParticleView view;
+    view.count = cloud_.size();
+    view.id = cloud_.id.data();
+    view.position = cloud_.x.data();
+    view.velocity = cloud_.v.data();
+    view.displacement = disp.data();
+    view.damage = damage.data();
+    view.extra.push_back({"body", body.data(), 1});
+    writer_->write(t, step, view);
+    last_output_time_ = t;
+    if (output_interval_ > 0)
+      while (next_output_ <= t + 1e-9 * std::max(1.0, std::fabs(t))) next_output_ += output_interval_;
+  }
+
+  void write_summary(long steps, const cpl::StepHeader& h, std::chrono::steady_clock::time_point wall0) {
+    if (rank_ != 0) return;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::ofstream js(fs::path(cfg_.run.output_dir) / (cfg_.run.name + "_summary.json"));
+    char buf[1024];
+    std::snprintf(buf, sizeof buf,
+                  "{\n  \"run\": \"%s\",\n  \"fluid_ranks\": %d,\n  \"engine_ranks\": %d,\n"
+                  "  \"fluid_cells\": %.0f,\n  \"fluid_volume\": %.15g,\n  \"exchanged_cells\": %ld,\n"
+                  "  \"particles\": %zu,\n  \"steps\": %ld,\n  \"end_time\": %.12g,\n  \"regroups\": %d,\n"
+                  "  \"solid_slip_final\": %.12g,\n  \"solid_cells\": %.0f,\n  \"outputs\": %zu,\n"
+                  "  \"wall_s\": %.3f\n}\n",
+                  cfg_.run.name.c_str(), n_fluid_, size_, totals_.cells, totals_.volume, exchanged_total_,
+                  n_particles_global_, steps, h.time, regroups_, h.solid_slip, h.solid_cells,
+                  writer_->outputs_written(), wall);
+    js << buf;
+  }
+
+  const config::RunConfig& cfg_;
+  MPI_Comm app_, inter_;
+  double timeout_;
+  int rank_ = 0, size_ = 1, n_fluid_ = 0;
+  cpl::FluidHello hello_;
+  double output_interval_ = -1, next_output_ = 0, last_output_time_ = -1;
+  RigidCloud cloud_;
+  std::size_t n_particles_global_ = 0;
+  Box announced_;
+  std::vector<FluidCells> cells_;
+  MeshTotals totals_;
+  long exchanged_total_ = 0;
+  int regroups_ = 0;
+  std::unique_ptr<output::ParticleWriter> writer_;
+};
+
+}  // namespace
+
+int run_coupled(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter) {
+  EngineRun run(cfg, app, inter);
+  return run.run();
+}
+
+}  // namespace tfsi::engine

@@ -1,0 +1,80 @@
+// tfsi-engine: the PD + pMesh engine, the second program of the MPMD job
+//   mpirun -np N pimpleFoam -parallel : -np M tfsi-engine run run.yaml
+// (normally launched through bin/tfsi, which also validates the config before starting any MPI job).
+#include "coupled_run.hpp"
+#include "tfsi/config/run_config.hpp"
+#include "tfsi/coupling/protocol.hpp"
+
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+namespace {
+
+const char* const usage =
+    "usage: tfsi-engine run CONFIG.yaml     run as the engine of a coupled MPMD job\n"
+    "       tfsi-engine check CONFIG.yaml   validate the config (no MPI); exit 0 if valid, 2 if not\n"
+    "       tfsi-engine schema              print the config reference (docs/config.md)\n"
+    "       tfsi-engine --version | --help\n";
+
+int check(const std::string& path) {
+  try {
+    const tfsi::config::RunConfig cfg = tfsi::config::load_run_config(path);
+    std::printf("%s: valid (run '%s', %zu bod%s, d_p = %g m, output in %s)\n", path.c_str(), cfg.run.name.c_str(),
+                cfg.bodies.size(), cfg.bodies.size() == 1 ? "y" : "ies", cfg.particles.spacing,
+                cfg.run.output_dir.c_str());
+    return 0;
+  } catch (const tfsi::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
+
+int run(const std::string& path) {
+  MPI_Init(nullptr, nullptr);
+  tfsi::config::RunConfig cfg;
+  try {
+    cfg = tfsi::config::load_run_config(path);
+  } catch (const tfsi::config::ConfigError& e) {
+    tfsi::coupling::abort_job("tfsi engine", e.what(), 2);
+  }
+  // Collective over the real world, in the same order as the adapter: split, then connect.
+  MPI_Comm app = tfsi::coupling::split_app_world();
+  MPI_Comm inter = tfsi::coupling::connect(app, tfsi::coupling::engine_app);
+  int status = 0;
+  try {
+    status = tfsi::engine::run_coupled(cfg, app, inter);
+  } catch (const std::exception& e) {
+    tfsi::coupling::abort_job("tfsi engine", e.what(), 1);
+  }
+  MPI_Comm_free(&inter);
+  MPI_Comm_free(&app);
+  MPI_Finalize();
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string cmd = argc > 1 ? argv[1] : "";
+  if (cmd == "--help" || cmd == "-h") {
+    std::fputs(usage, stdout);
+    return 0;
+  }
+  if (cmd == "--version") {
+    std::printf("tfsi-engine %s (protocol %d)\n", TFSI_VERSION, tfsi::coupling::protocol_version);
+    return 0;
+  }
+  if (cmd == "schema" && argc == 2) {
+    std::fputs(tfsi::config::config_reference_markdown().c_str(), stdout);
+    return 0;
+  }
+  if ((cmd == "check" || cmd == "run") && argc == 3) return cmd == "check" ? check(argv[2]) : run(argv[2]);
+  if (argc == 2 && cmd.size() > 5 && (cmd.rfind(".yaml") == cmd.size() - 5 || cmd.rfind(".yml") == cmd.size() - 4))
+    return run(cmd);
+  std::fputs(usage, stderr);
+  return 2;
+}

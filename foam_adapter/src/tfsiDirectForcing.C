@@ -1,0 +1,78 @@
+#include "tfsiDirectForcing.H"
+#include "fvMatrices.H"
+#include "volFields.H"
+#include "addToRunTimeSelectionTable.H"
+
+namespace Foam
+{
+namespace fv
+{
+    defineTypeNameAndDebug(tfsiDirectForcing, 0);
+    addToRunTimeSelectionTable(option, tfsiDirectForcing, dictionary);
+}
+}
+
+
+Foam::fv::tfsiDirectForcing::tfsiDirectForcing
+(
+    const word& name,
+    const word& modelType,
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    option(name, modelType, dict, mesh),
+    gMax_(1 - 1e-6)
+{
+    read(dict);
+    fieldNames_ = coeffs_.lookupOrDefault<wordList>("fields", wordList(1, word("U")));
+    applied_.setSize(fieldNames_.size(), false);
+}
+
+
+void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
+{
+    if
+    (
+        !mesh_.foundObject<volScalarField>("g_s")
+     || !mesh_.foundObject<volVectorField>("U_s")
+    )
+    {
+        FatalErrorInFunction
+            << "fvOption " << name_ << " needs the fields g_s and U_s of the tfsiCoupling function object: "
+            << "add it to system/controlDict (see docs/coupling-your-case.md)"
+            << exit(FatalError);
+    }
+    const volScalarField& g = mesh_.lookupObject<volScalarField>("g_s");
+    const volVectorField& Us = mesh_.lookupObject<volVectorField>("U_s");
+
+    // Eq. (35) through the assembled row: c = g/(1-g) A_P V (see the class description).
+    const scalarField A(eqn.A()().primitiveField());
+    const scalarField& V = mesh_.V();
+    scalarField& diag = eqn.diag();
+    vectorField& source = eqn.source();
+    forAll(g, i)
+    {
+        const scalar gi = min(g[i], gMax_);
+        if (gi <= 0) continue;
+        const scalar c = gi/(1 - gi)*A[i]*V[i];
+        diag[i] += c;
+        source[i] += c*Us[i];
+    }
+}
+
+
+bool Foam::fv::tfsiDirectForcing::read(const dictionary& dict)
+{
+    if (option::read(dict))
+    {
+        gMax_ = coeffs_.lookupOrDefault<scalar>("gMax", 1 - 1e-6);
+        if (gMax_ <= 0 || gMax_ >= 1)
+        {
+            FatalIOErrorInFunction(coeffs_)
+                << "gMax = " << gMax_ << " must lie in (0, 1)" << exit(FatalIOError);
+        }
+        return true;
+    }
+    return false;
+}
