@@ -5,7 +5,10 @@
 #   3. the CMake build (engine, pd, interp, tests, the OpenFOAM adapter and the app-world libPstream).
 # Re-running it when everything is in place takes seconds.
 #
-# Usage: ./setup.sh [--no-build]
+# Usage: ./setup.sh            set up and build
+#        ./setup.sh demo       set up, build, and run the main job (a small coupled demo) into ./demo-run/
+#        ./setup.sh test       set up, build, and run the whole test suite (ctest); .ci/run calls this
+#        ./setup.sh --no-build set up the packages and headers only
 # Environment: TFSI_DEPS (default /opt/tfsi-deps) holds the unpacked OpenFOAM headers;
 #              TFSI_BUILD_DIR (default <repo>/build); TFSI_JOBS (default: nproc).
 set -euo pipefail
@@ -15,11 +18,13 @@ deps="${TFSI_DEPS:-/opt/tfsi-deps}"
 build="${TFSI_BUILD_DIR:-$repo/build}"
 jobs="${TFSI_JOBS:-$(nproc)}"
 do_build=1
+action=none
 for a in "$@"; do
   case "$a" in
     --no-build) do_build=0 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
-    *) echo "setup.sh: unknown option '$a' (allowed: --no-build)" >&2; exit 2 ;;
+    demo|test) action="$a" ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown argument '$a' (allowed: demo, test, --no-build)" >&2; exit 2 ;;
   esac
 done
 
@@ -107,3 +112,16 @@ if [ $do_build -eq 1 ]; then
   if grep -q "warning:" "$log"; then grep -A3 "warning:" "$log" | head -40 >&2; fi
   say "build ok"
 fi
+
+# ---------------------------------------------------------------- 4. the requested action
+case "$action" in
+  demo)
+    say "running the main job (configs/demo) into $repo/demo-run"
+    "$build/bin/tfsi" run -n 1 -m 1 -o "$repo/demo-run" --force "$repo/configs/demo/case" "$repo/configs/demo/run.yaml"
+    /usr/bin/python3 "$repo/engine/launcher/tfsi_post.py" "$repo/demo-run"
+    ;;
+  test)
+    say "running the test suite (ctest)"
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ;;
+esac

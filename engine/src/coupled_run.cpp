@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -41,6 +43,8 @@ class EngineRun {
     MPI_Comm_rank(app_, &rank_);
     MPI_Comm_size(app_, &size_);
     MPI_Comm_remote_size(inter_, &n_fluid_);
+    // Fault injection for the failure tests: the engine throws when it reaches this step.
+    if (const char* f = std::getenv("TFSI_FAULT_ENGINE_STEP")) fault_step_ = std::atol(f);
   }
 
   int run() {
@@ -67,6 +71,9 @@ class EngineRun {
       }
       t = h.time;
       const double dt = h.dt;
+      if (fault_step_ >= 0 && step == fault_step_)
+        throw std::runtime_error("fault injected by TFSI_FAULT_ENGINE_STEP=" + std::to_string(fault_step_) +
+                                 " at step " + std::to_string(step) + ", t = " + std::to_string(t) + " s");
       // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
       const int regroup_here = announced_.contains(particle_box(cloud_, 0.0)) ? 0 : 1;
@@ -315,6 +322,7 @@ class EngineRun {
   MeshTotals totals_;
   long exchanged_total_ = 0;
   int regroups_ = 0;
+  long fault_step_ = -1;
   std::unique_ptr<output::ParticleWriter> writer_;
 };
 

@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace Foam
@@ -392,6 +393,16 @@ bool Foam::functionObjects::tfsiCoupling::execute()
     const Time& t = mesh_.time();
     // Time calls execute() once more after the last step (before end()): nothing to advance then.
     if (t.value() >= t.endTime().value() - 0.5*t.deltaTValue()) return true;
+    // Fault injection for the failure tests: an OpenFOAM FatalError at this time index.
+    if (const char* f = std::getenv("TFSI_FAULT_FLUID_STEP"))
+    {
+        if (t.timeIndex() == std::atol(f))
+        {
+            FatalErrorInFunction
+                << "fault injected by TFSI_FAULT_FLUID_STEP=" << f << " at t = " << t.value()
+                << exit(FatalError);
+        }
+    }
     updateSolidSlip();
     exchange();
     return true;

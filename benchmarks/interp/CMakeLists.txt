@@ -1,0 +1,1 @@
+# benchmarks/interp: registered here

@@ -1,0 +1,142 @@
+#pragma once
+// The engine's run configuration (YAML schema v1): plain data, a validating loader, the resolved
+// config writer and the generated reference (docs/config.md). All values are SI.
+
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace tfsi::config {
+
+using Vec3 = std::array<double, 3>;
+
+// Thrown by load_run_config / parse_run_config for every problem in the user's file.
+// what() == "FILE:LINE:COL: KEY: message (allowed: ...)"; the "(allowed: ...)" part only when known.
+// line/column are 1-based; 0 when there is no position (missing file).
+// key is the dotted path of the offending entry ("bodies[0].shape.min"), "(syntax)" for YAML syntax
+// errors, "(root)" for the document itself, "(file)" for a file that cannot be read.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string file, int line, int column, std::string key, std::string message,
+              std::string allowed = {});
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string key;
+  std::string message;  // without location, key and allowed part
+  std::string allowed;  // e.g. "static, prescribed" or "(0, 10]"; may be empty
+};
+
+enum class ProgressMode { Auto, Tty, Plain, Off };
+enum class SharpeningType { Power, Tanh, None };
+enum class BodyKind { Static, Prescribed };
+enum class ShapeType { Box, Sphere, Cylinder, Intersection, Union };
+
+// A body's geometry as written in the config: a recursive CSG tree of primitives.
+struct ShapeSpec {
+  ShapeType type = ShapeType::Box;
+  Vec3 min{};    // box: lower corner
+  Vec3 max{};    // box: upper corner (min < max componentwise)
+  Vec3 centre{}; // sphere
+  double radius = 0.0;  // sphere, cylinder
+  Vec3 base{};   // cylinder: centre of the first end cap
+  Vec3 axis{};   // cylinder: vector from the first to the second end cap (its length is the length)
+  std::vector<ShapeSpec> children;  // intersection, union (>= 2)
+};
+
+// Axis-aligned bounding box; empty() when min > max in some component (e.g. a disjoint intersection).
+struct Aabb {
+  Vec3 min{};
+  Vec3 max{};
+  bool empty() const { return min[0] > max[0] || min[1] > max[1] || min[2] > max[2]; }
+};
+
+// Is p inside the shape (boundary included)?
+bool contains(const ShapeSpec& shape, const Vec3& p);
+// Smallest axis-aligned box holding the shape (exact for box, sphere and cylinder; for intersection the
+// intersection of the children's boxes, for union their hull).
+Aabb bounding_box(const ShapeSpec& shape);
+
+// Prescribed rigid-body velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase).
+struct MotionSpec {
+  Vec3 velocity{};   // m/s
+  Vec3 amplitude{};  // m/s
+  double frequency = 0.0;  // Hz
+  double phase = 0.0;      // rad
+  Vec3 velocity_at(double t) const;
+};
+
+struct BodySpec {
+  std::string name;
+  BodyKind kind = BodyKind::Static;
+  ShapeSpec shape;
+  MotionSpec motion;  // zero for static bodies
+};
+
+struct RunSection {
+  std::string name;                      // defaults to the YAML file stem (invalid characters -> '_')
+  std::string output_dir;                // absolute path (relative input resolved against the YAML's folder)
+  std::optional<double> output_interval; // s; unset: the engine takes the OpenFOAM case's write interval
+  ProgressMode progress = ProgressMode::Auto;
+};
+
+struct CouplingSection {
+  double timeout_s = 600.0;
+  double active_margin = 0.0;          // m; resolved (2 * particles.spacing when not given)
+  bool active_margin_derived = false;  // true when the default rule filled it in
+};
+
+struct FluidSection {
+  double rho = 0.0;  // kg/m^3
+};
+
+struct ParticleSection {
+  double spacing = 0.0;        // d_p, m
+  double horizon_ratio = 3.0;  // delta / d_p
+  double horizon() const { return horizon_ratio * spacing; }  // delta, m
+};
+
+// Interface sharpening g(alpha_s), paper eq. (58).
+struct SharpeningSpec {
+  SharpeningType type = SharpeningType::Power;
+  double exponent = 1.2;   // power: g = alpha^m
+  double width = 0.1;      // tanh: l_w
+  double threshold = 0.5;  // tanh: alpha_st
+};
+
+struct ForcingSection {
+  SharpeningSpec sharpening;
+};
+
+struct RunConfig {
+  int version = 1;
+  std::string source_file;  // absolute path of the YAML file it was read from
+  RunSection run;
+  CouplingSection coupling;
+  FluidSection fluid;
+  ParticleSection particles;
+  ForcingSection forcing;
+  std::vector<BodySpec> bodies;
+};
+
+// Reads and validates the file; throws ConfigError on the first problem. Touches nothing on disk.
+RunConfig load_run_config(const std::string& path);
+// Same on text already in memory (e.g. read by rank 0 and broadcast); `path` names the file for
+// messages, the default run name and the folder that relative output_dir is resolved against.
+RunConfig parse_run_config(const std::string& yaml_text, const std::string& path);
+
+// The fully resolved config as YAML (defaults filled in; a `derived:` map holds derived values).
+// Without the `derived:` map it loads back to an equal RunConfig.
+std::string resolved_yaml(const RunConfig& config);
+
+// The reference of every key, generated from the schema declarations (the text of docs/config.md).
+std::string config_reference_markdown();
+
+std::string to_string(ProgressMode m);
+std::string to_string(SharpeningType t);
+std::string to_string(BodyKind k);
+std::string to_string(ShapeType t);
+
+}  // namespace tfsi::config

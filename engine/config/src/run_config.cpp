@@ -1,0 +1,302 @@
+#include "tfsi/config/run_config.hpp"
+
+#include "schema.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace tfsi::config {
+
+namespace fs = std::filesystem;
+using detail::format_number;
+
+namespace {
+
+std::string what_text(const std::string& file, int line, int column, const std::string& key,
+                      const std::string& message, const std::string& allowed) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line) + ":" + std::to_string(column);
+  s += ": " + key + ": " + message;
+  if (!allowed.empty()) s += " (allowed: " + allowed + ")";
+  return s;
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::string file_, int line_, int column_, std::string key_, std::string message_,
+                         std::string allowed_)
+    : std::runtime_error(what_text(file_, line_, column_, key_, message_, allowed_)),
+      file(std::move(file_)),
+      line(line_),
+      column(column_),
+      key(std::move(key_)),
+      message(std::move(message_)),
+      allowed(std::move(allowed_)) {}
+
+std::string to_string(ProgressMode m) {
+  switch (m) {
+    case ProgressMode::Auto: return "auto";
+    case ProgressMode::Tty: return "tty";
+    case ProgressMode::Plain: return "plain";
+    case ProgressMode::Off: return "off";
+  }
+  return "?";
+}
+std::string to_string(SharpeningType t) {
+  switch (t) {
+    case SharpeningType::Power: return "power";
+    case SharpeningType::Tanh: return "tanh";
+    case SharpeningType::None: return "none";
+  }
+  return "?";
+}
+std::string to_string(BodyKind k) {
+  switch (k) {
+    case BodyKind::Static: return "static";
+    case BodyKind::Prescribed: return "prescribed";
+  }
+  return "?";
+}
+std::string to_string(ShapeType t) {
+  switch (t) {
+    case ShapeType::Box: return "box";
+    case ShapeType::Sphere: return "sphere";
+    case ShapeType::Cylinder: return "cylinder";
+    case ShapeType::Intersection: return "intersection";
+    case ShapeType::Union: return "union";
+  }
+  return "?";
+}
+
+namespace {
+
+// ---- Resolved tree -> RunConfig (the tree is valid: no checks here) ----------------------------
+Vec3 vec(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
+
+ShapeSpec build_shape(const YAML::Node& n) {
+  ShapeSpec s;
+  const std::string t = n["type"].as<std::string>();
+  if (t == "box") {
+    s.type = ShapeType::Box;
+    s.min = vec(n["min"]);
+    s.max = vec(n["max"]);
+  } else if (t == "sphere") {
+    s.type = ShapeType::Sphere;
+    s.centre = vec(n["centre"]);
+    s.radius = n["radius"].as<double>();
+  } else if (t == "cylinder") {
+    s.type = ShapeType::Cylinder;
+    s.base = vec(n["base"]);
+    s.axis = vec(n["axis"]);
+    s.radius = n["radius"].as<double>();
+  } else {
+    s.type = t == "intersection" ? ShapeType::Intersection : ShapeType::Union;
+    for (const auto& c : n["of"]) s.children.push_back(build_shape(c));
+  }
+  return s;
+}
+
+std::string sanitize_name(const std::string& stem) {
+  std::string s = stem.empty() ? std::string("run") : stem;
+  for (char& c : s) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '.' || c == '-';
+    if (!ok) c = '_';
+  }
+  return s;
+}
+
+RunConfig build(const YAML::Node& r, const fs::path& file) {
+  RunConfig c;
+  c.version = r["version"].as<int>();
+  c.source_file = file.string();
+
+  const YAML::Node run = r["run"];
+  c.run.name = run["name"] ? run["name"].as<std::string>() : sanitize_name(file.stem().string());
+  const fs::path out = run["output_dir"].as<std::string>();
+  c.run.output_dir = (out.is_absolute() ? out : file.parent_path() / out).lexically_normal().string();
+  if (run["output_interval"]) c.run.output_interval = run["output_interval"].as<double>();
+  const std::string progress = run["progress"].as<std::string>();
+  c.run.progress = progress == "tty"     ? ProgressMode::Tty
+                   : progress == "plain" ? ProgressMode::Plain
+                   : progress == "off"   ? ProgressMode::Off
+                                         : ProgressMode::Auto;
+
+  c.fluid.rho = r["fluid"]["rho"].as<double>();
+  c.particles.spacing = r["particles"]["spacing"].as<double>();
+  c.particles.horizon_ratio = r["particles"]["horizon_ratio"].as<double>();
+
+  const YAML::Node coupling = r["coupling"];
+  c.coupling.timeout_s = coupling["timeout_s"].as<double>();
+  c.coupling.active_margin_derived = !coupling["active_margin"];
+  c.coupling.active_margin =
+      c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
+
+  const YAML::Node sh = r["forcing"]["sharpening"];
+  const std::string st = sh["type"].as<std::string>();
+  auto& s = c.forcing.sharpening;
+  s.type = st == "tanh" ? SharpeningType::Tanh : st == "none" ? SharpeningType::None : SharpeningType::Power;
+  if (sh["exponent"]) s.exponent = sh["exponent"].as<double>();
+  if (sh["width"]) s.width = sh["width"].as<double>();
+  if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
+
+  for (const auto& b : r["bodies"]) {
+    BodySpec body;
+    body.name = b["name"].as<std::string>();
+    body.kind = b["kind"].as<std::string>() == "prescribed" ? BodyKind::Prescribed : BodyKind::Static;
+    body.shape = build_shape(b["shape"]);
+    if (const YAML::Node m = b["motion"]) {
+      body.motion.velocity = vec(m["velocity"]);
+      body.motion.amplitude = vec(m["amplitude"]);
+      body.motion.frequency = m["frequency"].as<double>();
+      body.motion.phase = m["phase"].as<double>();
+    }
+    c.bodies.push_back(std::move(body));
+  }
+  return c;
+}
+
+// ---- RunConfig -> YAML ---------------------------------------------------------------------------
+void emit_num(YAML::Emitter& e, const char* k, double v) { e << YAML::Key << k << YAML::Value << format_number(v); }
+void emit_vec(YAML::Emitter& e, const char* k, const Vec3& v) {
+  e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double x : v) e << format_number(x);
+  e << YAML::EndSeq;
+}
+
+void emit_shape(YAML::Emitter& e, const ShapeSpec& s) {
+  e << YAML::BeginMap << YAML::Key << "type" << YAML::Value << to_string(s.type);
+  switch (s.type) {
+    case ShapeType::Box: emit_vec(e, "min", s.min); emit_vec(e, "max", s.max); break;
+    case ShapeType::Sphere: emit_vec(e, "centre", s.centre); emit_num(e, "radius", s.radius); break;
+    case ShapeType::Cylinder:
+      emit_vec(e, "base", s.base);
+      emit_vec(e, "axis", s.axis);
+      emit_num(e, "radius", s.radius);
+      break;
+    case ShapeType::Intersection:
+    case ShapeType::Union:
+      e << YAML::Key << "of" << YAML::Value << YAML::BeginSeq;
+      for (const auto& c : s.children) emit_shape(e, c);
+      e << YAML::EndSeq;
+      break;
+  }
+  e << YAML::EndMap;
+}
+
+}  // namespace
+
+RunConfig parse_run_config(const std::string& yaml_text, const std::string& path) {
+  YAML::Node root;
+  try {
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    if (docs.size() > 1) {
+      const YAML::Mark m = docs[1].Mark();
+      throw ConfigError(path, m.is_null() ? 1 : m.line + 1, m.is_null() ? 1 : m.column + 1, "(root)",
+                        "the file holds " + std::to_string(docs.size()) + " YAML documents; expected one");
+    }
+    if (!docs.empty()) root = docs[0];
+  } catch (const YAML::Exception& ex) {
+    const int line = ex.mark.is_null() ? 1 : ex.mark.line + 1;
+    const int col = ex.mark.is_null() ? 1 : ex.mark.column + 1;
+    throw ConfigError(path, line, col, "(syntax)", "YAML syntax error: " + ex.msg);
+  }
+  const YAML::Node resolved = detail::validate(root, path);
+  return build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+}
+
+RunConfig load_run_config(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw ConfigError(path, 0, 0, "(file)",
+                      fs::exists(path, ec) ? "is not a regular file" : "config file not found");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path, 0, 0, "(file)", std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_run_config(text.str(), path);
+}
+
+std::string resolved_yaml(const RunConfig& c) {
+  YAML::Emitter e;
+  e << YAML::Comment("Resolved run config (defaults filled in) of " + c.source_file);
+  e << YAML::BeginMap;
+  e << YAML::Key << "version" << YAML::Value << c.version;
+
+  e << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << c.run.name;
+  e << YAML::Key << "output_dir" << YAML::Value << c.run.output_dir;
+  if (c.run.output_interval) emit_num(e, "output_interval", *c.run.output_interval);
+  e << YAML::Key << "progress" << YAML::Value << to_string(c.run.progress);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "coupling" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "timeout_s", c.coupling.timeout_s);
+  emit_num(e, "active_margin", c.coupling.active_margin);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "rho", c.fluid.rho);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "particles" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "spacing", c.particles.spacing);
+  emit_num(e, "horizon_ratio", c.particles.horizon_ratio);
+  e << YAML::EndMap;
+
+  const auto& s = c.forcing.sharpening;
+  e << YAML::Key << "forcing" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "sharpening" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "type" << YAML::Value << to_string(s.type);
+  if (s.type == SharpeningType::Power) emit_num(e, "exponent", s.exponent);
+  if (s.type == SharpeningType::Tanh) {
+    emit_num(e, "width", s.width);
+    emit_num(e, "threshold", s.threshold);
+  }
+  e << YAML::EndMap << YAML::EndMap;
+
+  e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
+  for (const auto& b : c.bodies) {
+    e << YAML::BeginMap;
+    e << YAML::Key << "name" << YAML::Value << b.name;
+    e << YAML::Key << "kind" << YAML::Value << to_string(b.kind);
+    e << YAML::Key << "shape" << YAML::Value;
+    emit_shape(e, b.shape);
+    if (b.kind == BodyKind::Prescribed) {
+      e << YAML::Key << "motion" << YAML::Value << YAML::BeginMap;
+      emit_vec(e, "velocity", b.motion.velocity);
+      emit_vec(e, "amplitude", b.motion.amplitude);
+      emit_num(e, "frequency", b.motion.frequency);
+      emit_num(e, "phase", b.motion.phase);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+
+  // Derived values (not read back: recomputed from the keys above).
+  e << YAML::Key << "derived" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "horizon", c.particles.horizon());
+  e << YAML::Key << "active_margin_from" << YAML::Value
+    << (c.coupling.active_margin_derived ? "2 * particles.spacing" : "coupling.active_margin");
+  e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
+  for (const auto& b : c.bodies) {
+    const Aabb box = bounding_box(b.shape);
+    e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << b.name;
+    emit_vec(e, "bounding_box_min", box.min);
+    emit_vec(e, "bounding_box_max", box.max);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace tfsi::config

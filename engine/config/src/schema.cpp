@@ -1,0 +1,411 @@
+#include "schema.hpp"
+
+#include "tfsi/config/run_config.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace tfsi::config::detail {
+
+namespace {
+
+const char* const kNamePattern = "[A-Za-z0-9_.-]+";
+
+Entry key(std::string section, std::string name, ValueType type) {
+  Entry e;
+  e.section = std::move(section);
+  e.name = std::move(name);
+  e.type = type;
+  return e;
+}
+
+using VT = ValueType;
+
+// ---- The schema, v1. One statement per key. ---------------------------------------------------
+std::vector<Entry> declare() {
+  std::vector<Entry> s;
+  auto add = [&s](Entry e) { s.push_back(std::move(e)); };
+
+  add(key("", "version", VT::Integer).required().ge(1).le(1).doc_("Schema version of this file; must be 1."));
+  add(key("", "run", VT::Map).def("{}").doc_("Run name, output location and progress reporting."));
+  add(key("", "coupling", VT::Map).def("{}").doc_("Coupling between the engine and OpenFOAM."));
+  add(key("", "fluid", VT::Map).required().doc_("Fluid properties."));
+  add(key("", "particles", VT::Map).required().doc_("Peridynamic particle discretisation."));
+  add(key("", "forcing", VT::Map).def("{}").doc_("Direct-forcing immersed-boundary options."));
+  add(key("", "bodies", VT::MapList).required().at_least(1).doc_("The immersed bodies (non-empty list)."));
+
+  add(key("run", "name", VT::String).optional("the YAML file's stem (characters outside [A-Za-z0-9_.-] become _)").matches(kNamePattern).doc_("Run name; names the output files <name>.h5 and <name>.xdmf."));
+  add(key("run", "output_dir", VT::String).def("output").doc_("Output folder; a relative path is relative to the YAML file's folder."));
+  add(key("run", "output_interval", VT::Number).optional("the OpenFOAM case's write interval (filled in by the engine)").gt(0).in("s").doc_("Simulated time between particle outputs."));
+  add(key("run", "progress", VT::String).def("auto").one_of({"auto", "tty", "plain", "off"}).doc_("Progress display: auto (tty when stdout is a terminal, else plain), tty (live line), plain (log lines), off."));
+
+  add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));
+  add(key("coupling", "active_margin", VT::Number).optional("2 * particles.spacing").ge(0).in("m").doc_("Margin around the bodies' bounding boxes inside which CFD cells take part in the coupling."));
+
+  add(key("fluid", "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Fluid density rho_f (eqs. 32, 43)."));
+
+  add(key("particles", "spacing", VT::Number).required().gt(0).in("m").doc_("Particle spacing d_p (particles are cubes of this edge)."));
+  add(key("particles", "horizon_ratio", VT::Number).def("3").ge(1.5).le(6).doc_("Horizon over spacing, delta / d_p (family radius, eq. 1)."));
+
+  add(key("forcing", "sharpening", VT::Map).def("{}").doc_("Interface sharpening g(alpha_s), eq. (58)."));
+  add(key("forcing.sharpening", "type", VT::String).def("power").one_of({"power", "tanh", "none"}).doc_("power: g = alpha^m; tanh: hyperbolic-tangent form of eq. (58); none: g = alpha."));
+  add(key("forcing.sharpening", "exponent", VT::Number).def("1.2").ge(1).le(10).only_when("type", {"power"}).doc_("Exponent m of g = alpha^m (eq. 58 requires m >= 1; the paper uses m = 1.2)."));
+  add(key("forcing.sharpening", "width", VT::Number).def("0.1").gt(0).le(1).only_when("type", {"tanh"}).doc_("Sharpening width l_w of the tanh form, in units of alpha (eq. 58)."));
+  add(key("forcing.sharpening", "threshold", VT::Number).def("0.5").ge(0).le(1).only_when("type", {"tanh"}).doc_("Threshold alpha_st of the tanh form (eq. 58)."));
+
+  add(key("bodies[]", "name", VT::String).required().matches(kNamePattern).doc_("Unique body name."));
+  add(key("bodies[]", "kind", VT::String).required().one_of({"static", "prescribed"}).reserve("deformable", "deformable bodies are not supported yet (they come with a later schema addition)").doc_("static: fixed in place; prescribed: rigid with the velocity law of motion."));
+  add(key("bodies[]", "shape", VT::Shape).required().doc_("The body's geometry (see Shapes)."));
+  add(key("bodies[]", "motion", VT::Map).def("{}").only_when("kind", {"prescribed"}).doc_("Velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase)."));
+
+  add(key("bodies[].motion", "velocity", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Constant part of the velocity."));
+  add(key("bodies[].motion", "amplitude", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Amplitude of the oscillating part."));
+  add(key("bodies[].motion", "frequency", VT::Number).def("0").ge(0).in("Hz").doc_("Frequency of the oscillating part."));
+  add(key("bodies[].motion", "phase", VT::Number).def("0").in("rad").doc_("Phase of the oscillating part."));
+
+  add(key("shape", "type", VT::String).required().one_of({"box", "sphere", "cylinder", "intersection", "union"}).doc_("Primitive or boolean combination."));
+  add(key("shape", "min", VT::Vector3).required().only_when("type", {"box"}).in("m").doc_("Lower corner of the box."));
+  add(key("shape", "max", VT::Vector3).required().only_when("type", {"box"}).in("m").doc_("Upper corner of the box (greater than min in every component)."));
+  add(key("shape", "centre", VT::Vector3).required().only_when("type", {"sphere"}).in("m").doc_("Centre of the sphere."));
+  add(key("shape", "radius", VT::Number).required().gt(0).only_when("type", {"sphere", "cylinder"}).in("m").doc_("Radius of the sphere or cylinder."));
+  add(key("shape", "base", VT::Vector3).required().only_when("type", {"cylinder"}).in("m").doc_("Centre of the cylinder's first end cap."));
+  add(key("shape", "axis", VT::Vector3).required().only_when("type", {"cylinder"}).in("m").doc_("Vector from the first to the second end cap (nonzero; its length is the cylinder's length)."));
+  add(key("shape", "of", VT::ShapeList).required().at_least(2).only_when("type", {"intersection", "union"}).doc_("The combined shapes (at least 2; each a shape, recursively)."));
+  return s;
+}
+
+Vec3 vec_of(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
+
+std::vector<Rule> declare_rules() {
+  std::vector<Rule> r;
+  r.push_back({"shape", "box: min < max in every component.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 if (res["type"].as<std::string>() != "box") return;
+                 const Vec3 lo = vec_of(res["min"]), hi = vec_of(res["max"]);
+                 for (int i = 0; i < 3; ++i) {
+                   if (!(lo[i] < hi[i])) {
+                     fail_at(in["max"], path + ".max",
+                             "max must be greater than min in every component (component " + std::to_string(i) +
+                                 ": min " + format_number(lo[i]) + ", max " + format_number(hi[i]) + ")");
+                   }
+                 }
+               }});
+  r.push_back({"shape", "cylinder: axis is not the zero vector.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 if (res["type"].as<std::string>() != "cylinder") return;
+                 const Vec3 a = vec_of(res["axis"]);
+                 if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) {
+                   fail_at(in["axis"], path + ".axis", "axis must be nonzero (its length is the cylinder length)");
+                 }
+               }});
+  r.push_back({"", "bodies: names are unique.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string&) {
+                 std::map<std::string, std::size_t> seen;
+                 const YAML::Node bodies = res["bodies"];
+                 for (std::size_t i = 0; i < bodies.size(); ++i) {
+                   const std::string name = bodies[i]["name"].as<std::string>();
+                   const auto [it, fresh] = seen.emplace(name, i);
+                   if (!fresh) {
+                     fail_at(in["bodies"][i]["name"], "bodies[" + std::to_string(i) + "].name",
+                             "duplicate body name '" + name + "' (already used by bodies[" +
+                                 std::to_string(it->second) + "])");
+                   }
+                 }
+               }});
+  return r;
+}
+
+// ---- Validation ------------------------------------------------------------------------------
+thread_local std::string g_file;  // file named in errors raised by fail_at
+
+std::string join(const std::string& path, const std::string& name) { return path.empty() ? name : path + "." + name; }
+
+std::string node_kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return n.Tag() == "!" ? "the quoted string '" + n.Scalar() + "'" : "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Map: return "a map";
+    default: return "an undefined value";
+  }
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string closest(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_d) { best_d = d; best = c; }
+  }
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  return best_d <= limit ? best : std::string{};
+}
+
+std::string join_list(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+bool in_range(double v, const Range& r) {
+  if (r.has_lo && (r.lo_open ? !(v > r.lo) : !(v >= r.lo))) return false;
+  if (r.has_hi && (r.hi_open ? !(v < r.hi) : !(v <= r.hi))) return false;
+  return true;
+}
+
+std::string range_requirement(const Range& r) {
+  if (r.has_lo && r.has_hi && !r.lo_open && !r.hi_open && r.lo == r.hi) return "must be " + format_number(r.lo);
+  if (r.has_lo && !r.has_hi) return std::string("must be ") + (r.lo_open ? "> " : ">= ") + format_number(r.lo);
+  if (!r.has_lo && r.has_hi) return std::string("must be ") + (r.hi_open ? "< " : "<= ") + format_number(r.hi);
+  return "must be in " + format_range(r);
+}
+
+// Parses a plain scalar as a finite number; errors name the key.
+double parse_number(const YAML::Node& n, const std::string& path, bool integer) {
+  const char* what = integer ? "an integer" : "a number";
+  if (!n.IsScalar() || n.Tag() == "!") fail_at(n, path, std::string("expected ") + what + ", got " + node_kind(n));
+  const std::string& text = n.Scalar();
+  std::string lower = text;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (lower == ".nan" || lower == ".inf" || lower == "+.inf" || lower == "-.inf" || lower == "nan" ||
+      lower == "inf" || lower == "-inf" || lower == "+inf" || lower == "infinity" || lower == "-infinity") {
+    fail_at(n, path, std::string("must be a finite number, got '") + text + "'");
+  }
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size()) {
+    fail_at(n, path, std::string("expected ") + what + ", got " + node_kind(n));
+  }
+  if (!std::isfinite(v) || errno == ERANGE) fail_at(n, path, "must be a finite number, got '" + text + "'");
+  if (integer && (v != std::floor(v) || text.find_first_of(".eE") != std::string::npos)) {
+    fail_at(n, path, "expected an integer, got '" + text + "'");
+  }
+  return v;
+}
+
+YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path);
+
+YAML::Node validate_value(const Entry& e, const YAML::Node& v, const std::string& path) {
+  switch (e.type) {
+    case VT::Integer:
+    case VT::Number: {
+      const double x = parse_number(v, path, e.type == VT::Integer);
+      if (e.range && !in_range(x, *e.range)) {
+        fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
+      }
+      return YAML::Node(format_number(x));
+    }
+    case VT::String: {
+      if (!v.IsScalar()) fail_at(v, path, "expected a string, got " + node_kind(v));
+      const std::string s = v.Scalar();
+      for (const auto& [choice, why] : e.reserved) {
+        if (s == choice) fail_at(v, path, why, join_list(e.choices));
+      }
+      if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), s) == e.choices.end()) {
+        const std::string near = closest(s, e.choices);
+        fail_at(v, path, "unknown value '" + s + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"),
+                join_list(e.choices));
+      }
+      if (!e.pattern.empty() && !std::regex_match(s, std::regex(e.pattern))) {
+        fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+      }
+      return YAML::Node(s);
+    }
+    case VT::Vector3: {
+      if (!v.IsSequence() || v.size() != 3) {
+        const std::string got = v.IsSequence() ? "a sequence of " + std::to_string(v.size()) : node_kind(v);
+        fail_at(v, path, "expected a vector of exactly 3 numbers [x, y, z], got " + got);
+      }
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (std::size_t i = 0; i < 3; ++i) {
+        out.push_back(format_number(parse_number(v[i], path + "[" + std::to_string(i) + "]", false)));
+      }
+      out.SetStyle(YAML::EmitterStyle::Flow);
+      return out;
+    }
+    case VT::Map:
+    case VT::Shape:
+      return validate_map(v, e.child_section(), path);
+    case VT::MapList:
+    case VT::ShapeList: {
+      if (!v.IsSequence()) fail_at(v, path, "expected a list, got " + node_kind(v));
+      if (v.size() < e.min_items) {
+        fail_at(v, path, "needs at least " + std::to_string(e.min_items) + " entr" + (e.min_items == 1 ? "y" : "ies") +
+                             ", got " + std::to_string(v.size()));
+      }
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        out.push_back(validate_map(v[i], e.child_section(), path + "[" + std::to_string(i) + "]"));
+      }
+      return out;
+    }
+  }
+  return {};
+}
+
+bool condition_holds(const Condition& c, const YAML::Node& resolved) {
+  const YAML::Node k = resolved[c.key];
+  if (!k || !k.IsScalar()) return false;
+  return std::find(c.values.begin(), c.values.end(), k.Scalar()) != c.values.end();
+}
+
+std::string section_title(const std::string& section) { return section.empty() ? "the top level" : section; }
+
+YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path) {
+  std::vector<const Entry*> decl;
+  std::vector<std::string> names;
+  for (const auto& e : entries()) {
+    if (e.section == section) { decl.push_back(&e); names.push_back(e.name); }
+  }
+  const std::string here = path.empty() ? "(root)" : path;
+  if (!node.IsMap()) {
+    fail_at(node, here, "expected a map, got " + node_kind(node), join_list(names));
+  }
+
+  // Keys given: scalar, known, each once.
+  std::map<std::string, std::pair<YAML::Node, YAML::Node>> given;
+  for (const auto& kv : node) {
+    const YAML::Node k = kv.first;
+    if (!k.IsScalar()) fail_at(k, here, "map keys must be plain names, got " + node_kind(k), join_list(names));
+    const std::string name = k.Scalar();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string hint;
+      const std::string near = closest(name, names);
+      if (!near.empty()) {
+        hint = "; did you mean '" + near + "'?";
+      } else {
+        for (const auto& e : entries()) {
+          if (e.name == name && e.section != section) {
+            hint = "; '" + name + "' belongs in " + section_title(e.section);
+            break;
+          }
+        }
+      }
+      fail_at(k, join(path, name), "unknown key '" + name + "' in " + section_title(section) + hint, join_list(names));
+    }
+    if (given.count(name)) fail_at(k, join(path, name), "duplicate key '" + name + "'");
+    given.emplace(name, std::make_pair(k, kv.second));
+  }
+
+  YAML::Node out(YAML::NodeType::Map);
+  auto handle = [&](const Entry& e) {
+    const std::string p = join(path, e.name);
+    const auto it = given.find(e.name);
+    if (e.when && !condition_holds(*e.when, out)) {
+      if (it != given.end()) {
+        const YAML::Node cur = out[e.when->key];
+        fail_at(it->second.first, p,
+                "'" + e.name + "' is only allowed when " + e.when->key + " is " + join_list(e.when->values) +
+                    (cur ? " (here " + e.when->key + " is " + cur.Scalar() + ")" : ""));
+      }
+      return;
+    }
+    if (it != given.end()) {
+      const YAML::Node v = it->second.second;
+      if (v.IsNull()) fail_at(it->second.first, p, "has no value");
+      out[e.name] = validate_value(e, v, p);
+    } else if (e.presence == Presence::Required) {
+      fail_at(node, p, "missing required key '" + e.name + "' in " + section_title(path.empty() ? section : path));
+    } else if (e.presence == Presence::Default) {
+      out[e.name] = validate_value(e, YAML::Load(e.default_yaml), p);
+    }
+  };
+  for (const Entry* e : decl) if (!e->when) handle(*e);
+  for (const Entry* e : decl) if (e->when) handle(*e);
+
+  for (const auto& r : rules()) {
+    if (r.section == section) r.check(node, out, path);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string Entry::child_section() const {
+  switch (type) {
+    case VT::Map: return section.empty() ? name : section + "." + name;
+    case VT::MapList: return (section.empty() ? name : section + "." + name) + "[]";
+    case VT::Shape:
+    case VT::ShapeList: return "shape";
+    default: return {};
+  }
+}
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> s = declare();
+  return s;
+}
+
+const std::vector<Rule>& rules() {
+  static const std::vector<Rule> r = declare_rules();
+  return r;
+}
+
+void fail_at(const YAML::Node& node, const std::string& key, const std::string& message, const std::string& allowed) {
+  YAML::Mark m = node.IsDefined() ? node.Mark() : YAML::Mark::null_mark();
+  const int line = m.is_null() ? 1 : m.line + 1;
+  const int col = m.is_null() ? 1 : m.column + 1;
+  throw ConfigError(g_file, line, col, key, message, allowed);
+}
+
+YAML::Node validate(const YAML::Node& root, const std::string& file) {
+  g_file = file;
+  if (!root.IsDefined() || root.IsNull()) {
+    throw ConfigError(file, 1, 1, "(root)", "the file is empty; expected a map with at least version, fluid, particles and bodies");
+  }
+  return validate_map(root, "", "");
+}
+
+std::string format_number(double v) {
+  // Shortest %g text that reads back to exactly v.
+  std::string best;
+  char buf[64];
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v && (best.empty() || std::strlen(buf) < best.size())) best = buf;
+  }
+  if (best.empty()) best = buf;
+  // 1e+06 -> 1e6, 2.5e-05 -> 2.5e-5 (still exact for strtod and YAML).
+  const auto e = best.find('e');
+  if (e != std::string::npos) {
+    std::string mant = best.substr(0, e), ex = best.substr(e + 1);
+    const bool neg = !ex.empty() && ex[0] == '-';
+    if (!ex.empty() && (ex[0] == '+' || ex[0] == '-')) ex.erase(0, 1);
+    while (ex.size() > 1 && ex[0] == '0') ex.erase(0, 1);
+    best = mant + "e" + (neg ? "-" : "") + ex;
+  }
+  return best;
+}
+
+std::string format_range(const Range& r) {
+  if (r.has_lo && r.has_hi && !r.lo_open && !r.hi_open && r.lo == r.hi) return format_number(r.lo);
+  if (r.has_lo && !r.has_hi) return std::string(r.lo_open ? "> " : ">= ") + format_number(r.lo);
+  if (!r.has_lo && r.has_hi) return std::string(r.hi_open ? "< " : "<= ") + format_number(r.hi);
+  return std::string(r.lo_open ? "(" : "[") + format_number(r.lo) + ", " + format_number(r.hi) + (r.hi_open ? ")" : "]");
+}
+
+}  // namespace tfsi::config::detail

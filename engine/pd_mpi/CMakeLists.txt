@@ -1,0 +1,1 @@
+# engine/pd_mpi: registered here

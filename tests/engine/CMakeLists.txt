@@ -1,0 +1,38 @@
+# tests for engine: run config (tfsi_config) and particle output (tfsi_output). Label: engine.
+
+# --- config -------------------------------------------------------------------------------------
+add_executable(test_engine_config test_config.cpp)
+target_link_libraries(test_engine_config PRIVATE tfsi_config yaml-cpp tfsi_catch_main tfsi_warnings)
+target_compile_definitions(test_engine_config PRIVATE TFSI_ENGINE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_test(NAME engine.config COMMAND test_engine_config)
+
+# docs/config.md must equal the text generated from the schema.
+add_test(NAME engine.config_doc COMMAND tfsi-config-doc --check ${CMAKE_SOURCE_DIR}/docs/config.md)
+
+# --- output -------------------------------------------------------------------------------------
+# Own main (MPI_Init/Finalize), so no tfsi_catch_main.
+add_executable(test_engine_output test_output.cpp)
+target_link_libraries(test_engine_output PRIVATE tfsi_output Catch2::Catch2 MPI::MPI_C tfsi_warnings)
+add_test(NAME engine.output_np1 COMMAND ${TFSI_MPIEXEC} -np 1 $<TARGET_FILE:test_engine_output>)
+add_test(NAME engine.output_np2 COMMAND ${TFSI_MPIEXEC} -np 2 $<TARGET_FILE:test_engine_output>)
+add_test(NAME engine.output_np3 COMMAND ${TFSI_MPIEXEC} -np 3 $<TARGET_FILE:test_engine_output>)
+
+# Durability: 3 outputs, then SIGKILL; the file and the XDMF sidecar must hold all 3 intact.
+add_executable(engine_sigkill_writer sigkill_writer.cpp)
+target_link_libraries(engine_sigkill_writer PRIVATE tfsi_output MPI::MPI_C tfsi_warnings)
+foreach(np 1 2)
+  add_test(NAME engine.output_sigkill_np${np}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_output.py
+                   --h5 ${CMAKE_CURRENT_BINARY_DIR}/sigkill_np${np}/kill.h5 --ranks ${np} --outputs 3 --expect-killed
+                   -- ${TFSI_MPIEXEC} -np ${np} $<TARGET_FILE:engine_sigkill_writer>
+                      ${CMAKE_CURRENT_BINARY_DIR}/sigkill_np${np}/kill.h5)
+endforeach()
+
+set_tests_properties(engine.config engine.config_doc engine.output_np1 engine.output_np2 engine.output_np3
+                     engine.output_sigkill_np1 engine.output_sigkill_np2
+                     PROPERTIES LABELS engine)
+# The multi-rank tests use both cores; do not run them alongside each other.
+set_tests_properties(engine.output_np2 engine.output_np3 engine.output_sigkill_np2 PROPERTIES RESOURCE_LOCK engine_mpi PROCESSORS 2)
+# A rank failing alone can leave the others waiting in a collective: fail fast instead of hanging.
+set_tests_properties(engine.output_np1 engine.output_np2 engine.output_np3 engine.output_sigkill_np1
+                     engine.output_sigkill_np2 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,12 @@
+# expect: coupling.active_margin | must be >= 0
+version: 1
+coupling:
+  active_margin: -1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

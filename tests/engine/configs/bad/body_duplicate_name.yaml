@@ -1,0 +1,13 @@
+# expect: bodies[1].name | duplicate body name 'b'
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

@@ -1,0 +1,1 @@
+# expect: (root) | the file is empty

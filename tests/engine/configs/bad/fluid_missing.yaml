@@ -1,0 +1,8 @@
+# expect: fluid | missing required key 'fluid'
+version: 1
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

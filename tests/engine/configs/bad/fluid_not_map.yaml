@@ -1,0 +1,9 @@
+# expect: fluid | expected a map
+version: 1
+fluid: water
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

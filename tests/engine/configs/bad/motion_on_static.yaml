@@ -1,0 +1,11 @@
+# expect: bodies[0].motion | only allowed when kind is prescribed
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}
+    motion: {velocity: [1, 0, 0]}

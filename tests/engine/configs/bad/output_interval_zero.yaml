@@ -1,0 +1,12 @@
+# expect: run.output_interval | must be > 0
+version: 1
+run:
+  output_interval: 0
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

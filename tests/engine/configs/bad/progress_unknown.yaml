@@ -1,0 +1,12 @@
+# expect: run.progress | unknown value 'fancy'
+version: 1
+run:
+  progress: fancy
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

@@ -1,0 +1,3 @@
+# expect: (root) | expected a map
+- version: 1
+- fluid: {rho: 1}

@@ -1,0 +1,12 @@
+# expect: forcing.sharpening.type | unknown value 'sigmoid'
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+forcing:
+  sharpening: {type: sigmoid}
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

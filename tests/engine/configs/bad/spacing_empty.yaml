@@ -1,0 +1,10 @@
+# expect: particles.spacing | has no value
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing:
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

@@ -1,0 +1,10 @@
+# expect: bodies[0].shape.radius | must be > 0
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+bodies:
+  - name: b
+    kind: static
+    shape: {type: sphere, centre: [0, 0, 0], radius: 0}

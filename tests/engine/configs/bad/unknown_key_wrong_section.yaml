@@ -1,0 +1,11 @@
+# expect: particles.rho | belongs in fluid
+version: 1
+fluid:
+  rho: 1000
+particles:
+  spacing: 0.02
+  rho: 1000
+bodies:
+  - name: b
+    kind: static
+    shape: {type: box, min: [0, 0, 0], max: [1, 1, 1]}

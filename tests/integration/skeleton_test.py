@@ -1,0 +1,227 @@
+#!/usr/bin/python3
+"""Integration tests of the coupled MPMD job (pimpleFoam : tfsi-engine) on the skeleton case.
+
+Each scenario launches the real job through build/bin/tfsi and checks what crossed the boundary:
+  run        N fluid ranks x M engine ranks: exit 0, mesh totals seen by the engine equal the mesh's,
+             only the cells near the solid were exchanged, the fluid inside the solid moves with it,
+             the HDF5 output holds every output time with the prescribed displacement.
+  compare    the fluid velocity after runs with M = 1 and M = 2 engine ranks agrees to solver tolerance.
+  fail       an engine that throws mid-run ends the whole job promptly, non-zero, with the reason.
+  kill       kill -9 of one engine rank ends the whole job within 10 s, non-zero.
+  badconfig  an invalid config is refused with status 2 before anything is written.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+CASE = os.path.join(REPO, "configs", "skeleton", "case")
+CONFIG = os.path.join(REPO, "configs", "skeleton", "run.yaml")
+
+failures = []
+
+
+def check(cond, what):
+    print(("  ok    " if cond else "  FAIL  ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def launch(tfsi, out, nf, nm, case=CASE, config=CONFIG, env=None, timeout=300):
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [tfsi, "run", "-n", str(nf), "-m", str(nm), "-o", out, "--timeout", str(timeout), case, config]
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **(env or {})})
+    return p, time.time() - t0
+
+
+def read_internal_vectors(path):
+    """internalField of an ASCII OpenFOAM volVectorField (nonuniform or uniform)."""
+    text = open(path).read()
+    m = re.search(r"internalField\s+nonuniform\s+List<vector>\s*(\d+)\s*\(", text)
+    if not m:
+        m = re.search(r"internalField\s+uniform\s+\(([^)]*)\)", text)
+        return np.array([[float(x) for x in m.group(1).split()]])
+    n = int(m.group(1))
+    body = text[m.end():]
+    vals = re.findall(r"\(([^()]*)\)", body)[:n]
+    return np.array([[float(x) for x in v.split()] for v in vals])
+
+
+def final_velocity(out, nf, t="0.5"):
+    case = os.path.join(out, "case")
+    if nf == 1:
+        return read_internal_vectors(os.path.join(case, t, "U"))
+    return np.vstack([read_internal_vectors(os.path.join(case, f"processor{r}", t, "U")) for r in range(nf)])
+
+
+def mesh_cells(case):
+    owner = open(os.path.join(case, "constant", "polyMesh", "owner")).read()
+    return int(re.search(r"nCells:\s*(\d+)", owner).group(1))
+
+
+def scenario_run(tfsi, work, nf, nm):
+    out = os.path.join(work, f"run_n{nf}_m{nm}")
+    p, wall = launch(tfsi, out, nf, nm)
+    print(f"run N={nf} M={nm}: status {p.returncode}, {wall:.1f} s")
+    check(p.returncode == 0, f"N={nf} M={nm}: the job exits 0 ({p.stderr.strip()[-300:]})")
+    if p.returncode != 0:
+        return out
+    s = json.load(open(os.path.join(out, "output", "skeleton_summary.json")))
+    n_cells = mesh_cells(os.path.join(out, "case"))
+    check(s["fluid_ranks"] == nf and s["engine_ranks"] == nm, f"N={nf} M={nm}: both sides see the right rank counts")
+    check(s["fluid_cells"] == n_cells, f"N={nf} M={nm}: engine saw {s['fluid_cells']} cells, the mesh has {n_cells}")
+    check(abs(s["fluid_volume"] - 0.025) < 1e-12,
+          f"N={nf} M={nm}: volume sum {s['fluid_volume']!r} equals the mesh volume 1 x 1 x 0.025 m^3")
+    check(0 < s["exchanged_cells"] < n_cells // 4,
+          f"N={nf} M={nm}: only cells near the solid are exchanged ({s['exchanged_cells']} of {n_cells})")
+    check(s["steps"] == 100, f"N={nf} M={nm}: 100 coupled steps ({s['steps']})")
+    # The box moves at u_s = (0.1, 0.05, 0) m/s; direct forcing holds the fluid inside it at u_s.
+    u_s = math.hypot(0.1, 0.05)
+    check(s["solid_cells"] >= 36, f"N={nf} M={nm}: fully solid cells exist ({s['solid_cells']})")
+    check(s["solid_slip_final"] < 1e-4 * u_s,
+          f"N={nf} M={nm}: max |u - u_s| in the solid = {s['solid_slip_final']:.3g} m/s < 1e-4 |u_s|")
+    csv = np.genfromtxt(os.path.join(out, "output", "skeleton_coupling.csv"), delimiter=",", names=True)
+    first = csv["solid_slip"][1]
+    check(first > s["solid_slip_final"], f"N={nf} M={nm}: the slip decreases ({first:.3g} -> {s['solid_slip_final']:.3g})")
+    # Particle output: every output time, displacement = u_s t.
+    h5 = os.path.join(out, "output", "skeleton.h5")
+    with h5py.File(h5, "r") as f:
+        steps = sorted(f["steps"].keys())
+        times = [float(f["steps"][k].attrs["time"]) for k in steps]
+        check(np.allclose(times, [0, 0.1, 0.2, 0.3, 0.4, 0.5]), f"N={nf} M={nm}: output times {times}")
+        last = f["steps"][steps[-1]]
+        n = last["position"].shape[0]
+        check(n == 64, f"N={nf} M={nm}: 64 particles in the output ({n})")
+        disp = last["displacement"][:]
+        check(np.allclose(disp, [0.05, 0.025, 0.0], atol=1e-12),
+              f"N={nf} M={nm}: displacement at t = 0.5 s is u_s t = (0.05, 0.025, 0) m")
+        ids = np.sort(last["id"][:])
+        check(np.array_equal(ids, np.arange(64)), f"N={nf} M={nm}: particle ids 0..63 once each")
+    xdmf = open(os.path.join(out, "output", "skeleton.xdmf")).read()
+    check(xdmf.count("<Grid") >= 7, f"N={nf} M={nm}: XDMF sidecar lists the output times")
+    return out
+
+
+def scenario_compare(work, a, b, nf):
+    ua, ub = final_velocity(a, nf), final_velocity(b, nf)
+    diff = np.abs(ua - ub).max() / np.abs(ua).max()
+    print(f"compare: max |U(M=1) - U(M=2)| / max |U| = {diff:.3g}")
+    check(diff < 1e-8, f"the fluid velocity does not depend on the engine rank count (rel. diff {diff:.3g} < 1e-8)")
+
+
+def scenario_fail(tfsi, work, who):
+    out = os.path.join(work, "fail_" + who)
+    var = {"engine": "TFSI_FAULT_ENGINE_STEP", "fluid": "TFSI_FAULT_FLUID_STEP"}[who]
+    p, wall = launch(tfsi, out, 2, 2, env={var: "10"})
+    log = open(os.path.join(out, "log.tfsi")).read()
+    print(f"fail ({who}): status {p.returncode}, {wall:.1f} s")
+    check(p.returncode != 0, f"a failing {who} gives a non-zero status ({p.returncode})")
+    check(wall < 30, f"a failing {who} ends the job promptly ({wall:.1f} s)")
+    check("fault injected" in log and "FATAL" in log, f"the log names the reason ({who})")
+
+
+def scenario_kill(tfsi, work, who):
+    out = os.path.join(work, "kill_" + who)
+    shutil.rmtree(out, ignore_errors=True)
+    case = os.path.join(work, "long_case")
+    shutil.rmtree(case, ignore_errors=True)
+    shutil.copytree(CASE, case)
+    cd = os.path.join(case, "system", "controlDict")
+    text = open(cd).read()
+    open(cd, "w").write(re.sub(r"\nendTime\s+[^;]+;", "\nendTime 1000;", text))
+    # Own session: this job's processes are found (and, whatever happens, cleaned up) by session id, so
+    # other jobs on the machine neither confuse nor survive the test.
+    proc = subprocess.Popen([tfsi, "run", "-n", "2", "-m", "2", "-o", out, "--timeout", "120", case, CONFIG],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    sid = str(proc.pid)
+
+    def session(prog):
+        return subprocess.run(["pgrep", "-s", sid, "-x", prog], capture_output=True, text=True).stdout.split()
+
+    # Wait until the coupled loop is running (the coupling log grows), then kill one engine rank.
+    csv = os.path.join(out, "output", "skeleton_coupling.csv")
+    t0 = time.time()
+    while time.time() - t0 < 60:
+        if os.path.exists(csv) and sum(1 for _ in open(csv)) > 20:
+            break
+        time.sleep(0.2)
+    prog = {"engine": "tfsi-engine", "fluid": "pimpleFoam"}[who]
+    pids = session(prog)
+    check(len(pids) == 2, f"two {prog} ranks are running ({pids})")
+    if pids:
+        os.kill(int(pids[0]), signal.SIGKILL)
+    t1 = time.time()
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        pass
+    wall = time.time() - t1
+    print(f"kill: status {proc.returncode}, ended {wall:.1f} s after kill -9")
+    check(proc.returncode != 0, f"kill -9 of a {who} rank gives a non-zero status ({proc.returncode})")
+    check(wall < 10, f"the job ends within 10 s of the kill ({wall:.1f} s)")
+    h5 = os.path.join(out, "output", "skeleton.h5")
+    with h5py.File(h5, "r") as f:
+        check(len(f["steps"]) >= 1, "the HDF5 output of the killed run still opens with its completed outputs")
+    # Every rank of both programs is gone within 10 s of the kill (zombies are reaped by then too).
+    while True:
+        left = session("pimpleFoam") + session("tfsi-engine")
+        if not left or time.time() - t1 > 10:
+            break
+        time.sleep(0.2)
+    check(not left, f"no process of either program is left 10 s after the kill ({left})")
+    subprocess.run(["pkill", "-9", "-s", sid])
+
+
+def scenario_badconfig(tfsi, work):
+    bad = os.path.join(work, "bad.yaml")
+    open(bad, "w").write(open(CONFIG).read().replace("spacing: 0.025", "spacing: -0.025"))
+    out = os.path.join(work, "bad_run")
+    shutil.rmtree(out, ignore_errors=True)
+    p = subprocess.run([tfsi, "run", "-o", out, CASE, bad], capture_output=True, text=True)
+    print(f"badconfig: status {p.returncode}: {p.stderr.strip()}")
+    check(p.returncode == 2, f"an invalid config gives status 2 ({p.returncode})")
+    check("particles.spacing" in p.stderr and "bad.yaml" in p.stderr, "the message names the file and the key")
+    check(not os.path.exists(out), "nothing is written for an invalid config")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tfsi", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig"])
+    ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
+    ap.add_argument("-n", type=int, default=2)
+    ap.add_argument("-m", type=int, default=1)
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    if a.scenario == "run":
+        scenario_run(a.tfsi, a.work, a.n, a.m)
+    elif a.scenario == "compare":
+        r1 = scenario_run(a.tfsi, os.path.join(a.work, "m1"), a.n, 1)
+        r2 = scenario_run(a.tfsi, os.path.join(a.work, "m2"), a.n, 2)
+        if not failures:
+            scenario_compare(a.work, r1, r2, a.n)
+    elif a.scenario == "fail":
+        scenario_fail(a.tfsi, a.work, a.side)
+    elif a.scenario == "kill":
+        scenario_kill(a.tfsi, a.work, a.side)
+    else:
+        scenario_badconfig(a.tfsi, a.work)
+    print(f"{a.scenario}: {len(failures)} failure(s)")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

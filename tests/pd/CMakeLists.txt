@@ -1,0 +1,1 @@
+# tests/pd: registered here
