@@ -45,6 +45,8 @@ class EngineRun {
     MPI_Comm_remote_size(inter_, &n_fluid_);
     // Fault injection for the failure tests: the engine throws when it reaches this step.
     if (const char* f = std::getenv("TFSI_FAULT_ENGINE_STEP")) fault_step_ = std::atol(f);
+    // Protocol stress test: a regroup phase after every step, the last one (before the stop) included.
+    regroup_every_step_ = std::getenv("TFSI_TEST_REGROUP_EVERY_STEP") != nullptr;
   }
 
   int run() {
@@ -76,7 +78,7 @@ class EngineRun {
                                  " at step " + std::to_string(step) + ", t = " + std::to_string(t) + " s");
       // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
-      const int regroup_here = announced_.contains(particle_box(cloud_, 0.0)) ? 0 : 1;
+      const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
       send_solid(regroup_here);
       ++step;
       log_row(step, t + dt, dt, h);
@@ -163,13 +165,26 @@ class EngineRun {
     writer_ = std::make_unique<output::ParticleWriter>(app_, (dir / (cfg_.run.name + ".h5")).string());
   }
 
+  // Has every body stayed inside the box announced for it at the last regroup?
+  bool inside_announced() const {
+    const std::vector<Box> now = body_boxes(cloud_, 0.0, cfg_.bodies.size());
+    for (std::size_t b = 0; b < now.size(); ++b)
+      if (!announced_[b].contains(now[b])) return false;
+    return true;
+  }
+
   void regroup() {
-    announced_ = particle_box(cloud_, cfg_.coupling.active_margin);
-    std::vector<std::vector<double>> boxes(n_fluid_);
-    for (auto& b : boxes)
-      b = {announced_.valid ? 1.0 : 0.0, announced_.min[0], announced_.min[1], announced_.min[2],
-           announced_.max[0], announced_.max[1], announced_.max[2]};
-    cpl::send_all(inter_, boxes, cpl::tag_boxes, timeout_, "the fluid (active boxes)");
+    // One active box per body held by this rank (particle cuboids grown by the margin): cells between
+    // bodies, or inside a hollow body, are not exchanged.
+    announced_ = body_boxes(cloud_, cfg_.coupling.active_margin, cfg_.bodies.size());
+    std::vector<double> msg{0.0};
+    for (const Box& b : announced_) {
+      if (!b.valid) continue;
+      msg[0] += 1;
+      msg.insert(msg.end(), {b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]});
+    }
+    std::vector<std::vector<double>> boxes(n_fluid_, msg);
+    cpl::send_all_sized(inter_, boxes, cpl::tag_boxes, timeout_, "the fluid (active boxes)");
     std::vector<std::vector<double>> geo;
     cpl::recv_all_sized(inter_, geo, cpl::tag_geometry, timeout_, "the fluid's cell geometry");
     cells_.assign(n_fluid_, {});
@@ -317,12 +332,13 @@ class EngineRun {
   double output_interval_ = -1, next_output_ = 0, last_output_time_ = -1;
   RigidCloud cloud_;
   std::size_t n_particles_global_ = 0;
-  Box announced_;
+  std::vector<Box> announced_;
   std::vector<FluidCells> cells_;
   MeshTotals totals_;
   long exchanged_total_ = 0;
   int regroups_ = 0;
   long fault_step_ = -1;
+  bool regroup_every_step_ = false;
   std::unique_ptr<output::ParticleWriter> writer_;
 };
 

@@ -113,6 +113,21 @@ Box particle_box(const RigidCloud& c, double margin) {
   return b;
 }
 
+std::vector<Box> body_boxes(const RigidCloud& c, double margin, std::size_t n_bodies) {
+  std::vector<Box> boxes(n_bodies);
+  const double h = 0.5 * c.spacing + margin;
+  for (std::size_t p = 0; p < c.size(); ++p) {
+    Box& b = boxes[static_cast<std::size_t>(c.body[p])];
+    for (int k = 0; k < 3; ++k) {
+      const double lo = c.x[3 * p + k] - h, hi = c.x[3 * p + k] + h;
+      b.min[k] = b.valid ? std::min(b.min[k], lo) : lo;
+      b.max[k] = b.valid ? std::max(b.max[k], hi) : hi;
+    }
+    b.valid = true;
+  }
+  return boxes;
+}
+
 void particle_cell_overlap(const RigidCloud& c, std::size_t n_cells, const double* bb_min,
                            const double* bb_max, double* alpha_v, double* alpha_u_v) {
   std::fill(alpha_v, alpha_v + n_cells, 0.0);

@@ -44,6 +44,8 @@ struct Box {
   bool contains(const Box& inner) const;
 };
 Box particle_box(const RigidCloud& cloud, double margin);
+// One such box per body (index = body id, n_bodies entries; invalid where this cloud holds none of it).
+std::vector<Box> body_boxes(const RigidCloud& cloud, double margin, std::size_t n_bodies);
 
 // For each of n cells with bounding box [bb_min, bb_max] (3 doubles each, interleaved):
 //   alpha_v[i]       = sum_p V(BB(C_i) ∩ cuboid_p)           (numerator of (37) with (38), (40), Omega = 1)

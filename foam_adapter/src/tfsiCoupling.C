@@ -206,9 +206,9 @@ void Foam::functionObjects::tfsiCoupling::computeCellBoxes()
 
 void Foam::functionObjects::tfsiCoupling::regroup()
 {
-    // Engine -> fluid: every engine rank's active box (has_particles, min, max).
-    std::vector<std::vector<double>> boxes(nEngineRanks_, std::vector<double>(7));
-    cpl::recv_all(inter_, boxes, cpl::tag_boxes, timeout_, "the engine's active boxes");
+    // Engine -> fluid: every engine rank's active boxes (count, then min and max of each).
+    std::vector<std::vector<double>> boxes;
+    cpl::recv_all_sized(inter_, boxes, cpl::tag_boxes, timeout_, "the engine's active boxes");
 
     // Fluid -> engine: totals of this rank's mesh, then the geometry of the cells in each box.
     const vectorField& C = mesh_.C();
@@ -219,12 +219,21 @@ void Foam::functionObjects::tfsiCoupling::regroup()
     {
         const std::vector<double>& b = boxes[e];
         std::vector<label>& list = cellLists_[e];
-        if (b[0] > 0)
+        List<boundBox> active(static_cast<label>(b[0]));
+        forAll(active, k)
         {
-            const boundBox box(point(b[1], b[2], b[3]), point(b[4], b[5], b[6]));
-            forAll(cellBoxes_, i)
+            const double* q = &b[1 + 6*k];
+            active[k] = boundBox(point(q[0], q[1], q[2]), point(q[3], q[4], q[5]));
+        }
+        forAll(cellBoxes_, i)
+        {
+            forAll(active, k)
             {
-                if (box.overlaps(cellBoxes_[i])) list.push_back(i);
+                if (active[k].overlaps(cellBoxes_[i]))
+                {
+                    list.push_back(i);
+                    break;
+                }
             }
         }
         std::vector<double>& s = sends[e];
@@ -337,6 +346,8 @@ void Foam::functionObjects::tfsiCoupling::updateSolidSlip()
 void Foam::functionObjects::tfsiCoupling::stop()
 {
     if (stopped_ || inter_ == MPI_COMM_NULL) return;
+    // The engine regroups right after flagging it, also after the last step: answer that phase first.
+    if (regroupNext_) regroup();
     updateSolidSlip();
     const Time& t = mesh_.time();
     cpl::StepHeader h;

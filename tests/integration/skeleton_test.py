@@ -2,7 +2,7 @@
 """Integration tests of the coupled MPMD job (pimpleFoam : tfsi-engine) on the skeleton case.
 
 Each scenario launches the real job through build/bin/tfsi and checks what crossed the boundary:
-  run        N fluid ranks x M engine ranks: exit 0, mesh totals seen by the engine equal the mesh's,
+  run        N fluid ranks x M engine ranks (optionally with a regroup phase after every step): exit 0, mesh totals seen by the engine equal the mesh's,
              only the cells near the solid were exchanged, the fluid inside the solid moves with it,
              the HDF5 output holds every output time with the prescribed displacement.
   compare    the fluid velocity after runs with M = 1 and M = 2 engine ranks agrees to solver tolerance.
@@ -71,9 +71,9 @@ def mesh_cells(case):
     return int(re.search(r"nCells:\s*(\d+)", owner).group(1))
 
 
-def scenario_run(tfsi, work, nf, nm):
+def scenario_run(tfsi, work, nf, nm, regroup_every_step=False):
     out = os.path.join(work, f"run_n{nf}_m{nm}")
-    p, wall = launch(tfsi, out, nf, nm)
+    p, wall = launch(tfsi, out, nf, nm, env={"TFSI_TEST_REGROUP_EVERY_STEP": "1"} if regroup_every_step else None)
     print(f"run N={nf} M={nm}: status {p.returncode}, {wall:.1f} s")
     check(p.returncode == 0, f"N={nf} M={nm}: the job exits 0 ({p.stderr.strip()[-300:]})")
     if p.returncode != 0:
@@ -87,6 +87,8 @@ def scenario_run(tfsi, work, nf, nm):
     check(0 < s["exchanged_cells"] < n_cells // 4,
           f"N={nf} M={nm}: only cells near the solid are exchanged ({s['exchanged_cells']} of {n_cells})")
     check(s["steps"] == 100, f"N={nf} M={nm}: 100 coupled steps ({s['steps']})")
+    if regroup_every_step:
+        check(s["regroups"] == 101, f"N={nf} M={nm}: a regroup after every step, the last included ({s['regroups']})")
     # The box moves at u_s = (0.1, 0.05, 0) m/s; direct forcing holds the fluid inside it at u_s.
     u_s = math.hypot(0.1, 0.05)
     check(s["solid_cells"] >= 36, f"N={nf} M={nm}: fully solid cells exist ({s['solid_cells']})")
@@ -202,12 +204,13 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
+    ap.add_argument("--regroup-every-step", action="store_true")
     ap.add_argument("-n", type=int, default=2)
     ap.add_argument("-m", type=int, default=1)
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     if a.scenario == "run":
-        scenario_run(a.tfsi, a.work, a.n, a.m)
+        scenario_run(a.tfsi, a.work, a.n, a.m, a.regroup_every_step)
     elif a.scenario == "compare":
         r1 = scenario_run(a.tfsi, os.path.join(a.work, "m1"), a.n, 1)
         r2 = scenario_run(a.tfsi, os.path.join(a.work, "m2"), a.n, 2)

@@ -7,8 +7,9 @@
 //
 //   start-up   hello (fluid leader -> engine leader), engine hello (engine leader -> fluid leader),
 //              then a regroup phase;
-//   regroup    engine ranks -> all fluid ranks: their active boxes; fluid ranks -> engine ranks: the
-//              geometry (centre, volume, bounding box) of the cells overlapping each engine rank's box;
+//   regroup    engine ranks -> all fluid ranks: their active boxes (one per body they hold); fluid ranks ->
+//              engine ranks: the geometry (centre, volume, bounding box) of the cells overlapping any of
+//              that engine rank's boxes;
 //   step       fluid -> engine: header + u of the listed cells; engine -> fluid: header + partial sums
 //              (sum alpha V, sum alpha u_s V over the engine rank's own pMesh cells/particles) for the same
 //              cells; the fluid adds the partial sums of all engine ranks and divides by V(BB(C_i)), the
