@@ -1,1 +1,10 @@
-# benchmarks/interp: registered here
+# interp benchmarks: conservation study (Fig. 12) and Table 2 timings; run_interp_benchmarks.sh runs both.
+if(NOT TARGET tfsi_polymesh_reader)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/interp/support ${CMAKE_CURRENT_BINARY_DIR}/polymesh_reader)
+endif()
+add_executable(tfsi_interp_ec_study interp_ec_study.cpp)
+target_link_libraries(tfsi_interp_ec_study PRIVATE tfsi_interp tfsi_polymesh_reader tfsi_warnings)
+add_executable(tfsi_interp_bench interp_bench.cpp)
+target_link_libraries(tfsi_interp_bench PRIVATE tfsi_interp tfsi_polymesh_reader tfsi_warnings)
+add_executable(tfsi_interp_torus_study interp_torus_study.cpp)
+target_link_libraries(tfsi_interp_torus_study PRIVATE tfsi_interp tfsi_polymesh_reader tfsi_warnings)

@@ -1,0 +1,112 @@
+#!/bin/bash
+# Reproduce Table 2 of the paper (interpolation timings, one core) and the conservation study of
+# Fig. 12 / Appendix A.1 on this machine, with Debian's OpenFOAM v1912 and gmsh.
+#   benchmarks/interp/run_interp_benchmarks.sh [BUILD_DIR] [--mapfields] [--flow]
+# BUILD_DIR (default: build) must hold the built targets tfsi_interp_bench, tfsi_interp_ec_study and
+# tfsi_interp_torus_study. Meshes (hex 50x50x49 blockMesh; tets gmsh -clmax 0.02; polyhedra =
+# polyDualMesh of gmsh -clmax 0.025; the half torus; two spheres) are generated once under
+# BUILD_DIR/benchmarks/interp/meshes (about a minute) and reused.
+# Also: the half torus (paper 3.1) and sphere pMesh volumes (curved walls).
+# --mapfields also times OpenFOAM's mapFields (mapNearest) from each mesh onto the 100^3 voxel mesh.
+# --flow also solves the half-torus flow with simpleFoam (about 3 minutes) and transfers it.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+build=build
+mapfields=0
+flow=0
+for arg in "$@"; do
+  case "$arg" in
+    --mapfields) mapfields=1 ;;
+    --flow) flow=1 ;;
+    *) build=$arg ;;
+  esac
+done
+build=$(cd "$build" && pwd)
+bin=$build/benchmarks/interp
+meshes=$bin/meshes
+make_mesh=$here/../../tests/interp/support/make_mesh.sh
+export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam}
+
+echo "# generating meshes in $meshes (cached)"
+"$make_mesh" "$meshes/hex" hex 50 50 49
+"$make_mesh" "$meshes/tet" tet 0.02
+"$make_mesh" "$meshes/poly" poly 0.025
+"$make_mesh" "$meshes/halftorus" halftorus 16 12 150
+"$make_mesh" "$meshes/spheretet" spheretet 0.05
+"$make_mesh" "$meshes/spherepoly" spherepoly 0.05
+
+echo "# Table 2: CFD mesh -> 1,000,000-voxel pMesh, one core (best of 5)"
+rows=()
+for m in hex poly tet; do
+  out=$("$bin/tfsi_interp_bench" "$meshes/$m" 1000000 5)
+  echo "$out" | grep -v '^ROW'
+  rows+=("$(echo "$out" | grep '^ROW')")
+done
+
+echo
+echo "# Summary. Paper (Table 2, np = 1): t_w hex 2.070 s, poly 4.528 s, tet 26.969 s;"
+echo "#   t_f 0.068 / 0.099 / 0.338 s; t_b 0.025 / 0.024 / 0.180 s. 'copy' = memcpy moving the same bytes."
+echo "#   native = the mesh's own cell numbering; sorted = cells renumbered by spatial_order()."
+printf "%-5s %8s %8s %8s | %8s %8s %9s | %8s %6s %8s %6s | %6s %6s\n" mesh N_CFD N_faces N_pMesh t_pmesh t_w paper/t_w \
+  t_f f/copy t_b b/copy f/copy b/copy
+printf "%-5s %8s %8s %8s | %8s %8s %9s | %8s %6s %8s %6s | %6s %6s\n" "" "" "" "" "(s)" "(s)" "" "(s)" native "(s)" native sorted sorted
+for r in "${rows[@]}"; do
+  echo "$r" | awk '{
+    paper = ($2 == "hex") ? 2.070 : (($2 == "poly") ? 4.528 : 26.969);
+    tw = $6 + $7;
+    printf "%-5s %8d %8d %8d | %8.3f %8.3f %8.1fx | %8.4f %6.2f %8.4f %6.2f | %6.2f %6.2f\n",
+      $2, $3, $4, $5, $6, $7, paper / tw, $8, $8 / $9, $10, $10 / $11, $12 / $13, $14 / $15 }'
+done
+echo "# paper/t_w uses t_pmesh + t_w (voxelisation and weights together)."
+echo
+echo "# np = 2, emulated (each rank's half timed alone on one core; time = the slower rank), native numbering."
+echo "# Paper (np = 4): t_w 0.854 / 1.053 / 6.033 s, t_f 0.027 / 0.026 / 0.099 s, t_b 0.012 / 0.008 / 0.05 s."
+printf "%-5s %12s %10s %10s\n" mesh "t_pmesh+t_w" t_f t_b
+for r in "${rows[@]}"; do
+  echo "$r" | awk '{ printf "%-5s %12.3f %10.4f %10.4f\n", $2, $16, $17, $18 }'
+done
+
+echo
+echo "# Conservation study (53)-(54), local error (A6): E_c over pMesh spacings"
+for m in tet poly; do
+  "$bin/tfsi_interp_ec_study" "$meshes/$m" 8 5.66 4 2.83 2 1.41 1 0.71
+  TFSI_INTERP_WEIGHTS=volume_scaled "$bin/tfsi_interp_ec_study" "$meshes/$m" 4 2 1 0.71
+done
+
+echo
+echo "# Curved walls: half torus of paper 3.1 (analytic velocity), and a sphere of radius 0.5"
+"$bin/tfsi_interp_torus_study" "$meshes/halftorus" 0.032
+for m in spheretet spherepoly; do
+  for cov in fraction volume_matched any_overlap; do
+    TFSI_INTERP_COVERAGE=$cov "$bin/tfsi_interp_ec_study" "$meshes/$m" 1 0.5 | grep -vE "^# (fitted|coverage)"
+  done
+done
+
+if (( flow )); then
+  echo
+  echo "# Half torus with a simpleFoam velocity field (halftorus_flow.sh)"
+  "$here/halftorus_flow.sh" "$meshes/halftorus" "$meshes/halftorus_flow" 300 > /dev/null
+  "$bin/tfsi_interp_torus_study" "$meshes/halftorus" 0.032 "$meshes/halftorus_flow/U_final" | grep -E "velocity|line"
+fi
+
+if (( mapfields )); then
+  echo
+  echo "# OpenFOAM mapFields (mapNearest, internal field; patches not mapped) of a scalar from each mesh onto the 100^3 voxel mesh"
+  target=$meshes/voxels100
+  "$make_mesh" "$target" hex 100 100 100
+  for m in hex poly tet; do
+    src=$meshes/$m
+    mkdir -p "$src/0" "$target/0"
+    cat > "$src/0/T" <<'EOD'
+FoamFile { version 2.0; format ascii; class volScalarField; object T; }
+dimensions [0 0 0 1 0 0 0]; internalField uniform 1;
+boundaryField { ".*" { type zeroGradient; } }
+EOD
+    cp "$src/0/T" "$target/0/T"
+    cp "$here/mapFieldsDict" "$target/system/mapFieldsDict"
+    start=$(date +%s.%N)
+    (cd "$target" && mapFields "$src" -sourceTime 0 -mapMethod mapNearest > "log.mapFields.$m" 2>&1) || echo "mapFields failed, see $target/log.mapFields.$m"
+    end=$(date +%s.%N)
+    awk -v m=$m -v a=$start -v b=$end 'BEGIN { printf "mapFields %-5s -> 1,000,000: %.2f s wall (whole run, includes mesh reading)\n", m, b - a }'
+  done
+fi
