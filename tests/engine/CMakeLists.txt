@@ -36,3 +36,9 @@ set_tests_properties(engine.output_np2 engine.output_np3 engine.output_sigkill_n
 # A rank failing alone can leave the others waiting in a collective: fail fast instead of hanging.
 set_tests_properties(engine.output_np1 engine.output_np2 engine.output_np3 engine.output_sigkill_np1
                      engine.output_sigkill_np2 PROPERTIES TIMEOUT 120)
+
+# --- rigid clouds and their transfer (engine core) ------------------------------------------------
+add_executable(test_engine_rigid_cloud test_rigid_cloud.cpp)
+target_link_libraries(test_engine_rigid_cloud PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.rigid_cloud COMMAND test_engine_rigid_cloud)
+set_tests_properties(engine.rigid_cloud PROPERTIES LABELS engine)
