@@ -254,6 +254,20 @@ void Foam::functionObjects::tfsiCoupling::regroup()
 }
 
 
+tfsi::coupling::StepHeader Foam::functionObjects::tfsiCoupling::header(const int command) const
+{
+    const Time& t = mesh_.time();
+    cpl::StepHeader h;
+    h.command = command;
+    h.time_index = t.timeIndex();
+    h.time = t.value();
+    h.dt = t.deltaTValue();
+    h.solid_slip = solidSlip_;
+    h.solid_cells = solidCells_;
+    return h;
+}
+
+
 void Foam::functionObjects::tfsiCoupling::exchange()
 {
     const Time& t = mesh_.time();
@@ -263,13 +277,7 @@ void Foam::functionObjects::tfsiCoupling::exchange()
     if (regroupNext_) regroup();
 
     const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
-    cpl::StepHeader h;
-    h.command = static_cast<double>(cpl::Command::step);
-    h.time_index = t.timeIndex();
-    h.time = t.value();
-    h.dt = t.deltaTValue();
-    h.solid_slip = solidSlip_;
-    h.solid_cells = solidCells_;
+    cpl::StepHeader h = header(static_cast<int>(cpl::Command::step));
 
     std::vector<std::vector<double>> sends(nEngineRanks_), recvs(nEngineRanks_);
     for (int e = 0; e < nEngineRanks_; ++e)
@@ -350,14 +358,7 @@ void Foam::functionObjects::tfsiCoupling::stop()
     if (regroupNext_) regroup();
     updateSolidSlip();
     const Time& t = mesh_.time();
-    cpl::StepHeader h;
-    h.command = static_cast<double>(cpl::Command::stop);
-    h.time_index = t.timeIndex();
-    h.time = t.value();
-    h.dt = t.deltaTValue();
-    h.solid_slip = solidSlip_;
-    h.solid_cells = solidCells_;
-    const auto head = h.pack();
+    const auto head = header(static_cast<int>(cpl::Command::stop)).pack();
     std::vector<std::vector<double>> sends(nEngineRanks_, std::vector<double>(head.begin(), head.end()));
     std::vector<std::vector<double>> recvs(nEngineRanks_, std::vector<double>(cpl::header_size));
     cpl::send_all(inter_, sends, cpl::tag_velocity, timeout_, "the engine (stop)");

@@ -37,6 +37,8 @@ Usage
 #include "fvMeshFunctionObject.H"
 #include "volFields.H"
 
+#include "tfsi/coupling/protocol.hpp"
+
 #include <mpi.h>
 #include <vector>
 
@@ -92,6 +94,9 @@ class tfsiCoupling
         void exchange();
         void stop();
         void updateSolidSlip();
+
+        //- Header of a step or stop message about the current time
+        tfsi::coupling::StepHeader header(const int command) const;
 
         tfsiCoupling(const tfsiCoupling&) = delete;
         void operator=(const tfsiCoupling&) = delete;
