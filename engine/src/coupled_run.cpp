@@ -1,5 +1,6 @@
 #include "coupled_run.hpp"
 
+#include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
 #include "tfsi/coupling/protocol.hpp"
 #include "tfsi/output/particle_writer.hpp"
@@ -24,12 +25,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const side = "tfsi engine";
-
-// What the fluid ranks told us in the last regroup phase, per fluid rank.
-struct FluidCells {
-  std::vector<double> bb_min, bb_max;  // 3 per cell
-  std::size_t size() const { return bb_min.size() / 3; }
-};
 
 struct MeshTotals {
   double cells = 0;
@@ -198,11 +193,15 @@ class EngineRun {
       if (g.size() != 3 + n * cpl::geometry_stride)
         cpl::abort_job(side, "malformed geometry message from fluid rank " + std::to_string(f), 3);
       FluidCells& c = cells_[f];
+      c.centre.resize(3 * n);
+      c.volume.resize(n);
       c.bb_min.resize(3 * n);
       c.bb_max.resize(3 * n);
       for (std::size_t i = 0; i < n; ++i) {
         const double* q = &g[3 + i * cpl::geometry_stride];
+        c.volume[i] = q[3];
         for (int k = 0; k < 3; ++k) {
+          c.centre[3 * i + k] = q[k];
           c.bb_min[3 * i + k] = q[4 + k];
           c.bb_max[3 * i + k] = q[7 + k];
         }
@@ -210,11 +209,12 @@ class EngineRun {
       exchanged += static_cast<long>(n);
     }
     MPI_Allreduce(&exchanged, &exchanged_total_, 1, MPI_LONG, MPI_SUM, app_);
+    transfer_.rebuild(cells_, cfg_.particles.spacing);
     ++regroups_;
     if (rank_ == 0)
       std::printf("[tfsi engine] regroup %d: fluid mesh %.0f cells, volume %.10g m^3; %ld cells overlap the "
-                  "active region\n",
-                  regroups_, totals_.cells, totals_.volume, exchanged_total_);
+                  "active region; pMesh of rank 0: %zu voxels\n",
+                  regroups_, totals_.cells, totals_.volume, exchanged_total_, transfer_.voxels());
   }
 
   cpl::StepHeader receive_velocity() {
@@ -244,26 +244,17 @@ class EngineRun {
   }
 
   void send_solid(int regroup) {
+    // B' (40) then B (37) through this rank's pMesh: partial sums per received cell.
+    std::vector<std::vector<double>> sums;
+    transfer_.solid_partial_sums(cloud_.x.data(), cloud_.v.data(), cloud_.size(), sums);
     std::vector<std::vector<double>> out(n_fluid_);
     for (int f = 0; f < n_fluid_; ++f) {
-      const FluidCells& c = cells_[f];
-      const std::size_t n = c.size();
       cpl::StepHeader h;
       h.regroup = regroup;
-      h.n_cells = static_cast<double>(n);
+      h.n_cells = static_cast<double>(cells_[f].size());
       const auto head = h.pack();
-      std::vector<double>& o = out[f];
-      o.assign(head.begin(), head.end());
-      o.resize(cpl::header_size + cpl::solid_stride * n);
-      std::vector<double> av(n), auv(3 * n);
-      particle_cell_overlap(cloud_, n, c.bb_min.data(), c.bb_max.data(), av.data(), auv.data());
-      for (std::size_t i = 0; i < n; ++i) {
-        double* q = &o[cpl::header_size + cpl::solid_stride * i];
-        q[0] = av[i];
-        q[1] = auv[3 * i];
-        q[2] = auv[3 * i + 1];
-        q[3] = auv[3 * i + 2];
-      }
+      out[f].assign(head.begin(), head.end());
+      out[f].insert(out[f].end(), sums[f].begin(), sums[f].end());
     }
     cpl::send_all(inter_, out, cpl::tag_solid, timeout_, "the fluid (solid fields)");
   }
@@ -334,6 +325,7 @@ class EngineRun {
   std::size_t n_particles_global_ = 0;
   std::vector<Box> announced_;
   std::vector<FluidCells> cells_;
+  PMeshTransfer transfer_;
   MeshTotals totals_;
   long exchanged_total_ = 0;
   int regroups_ = 0;

@@ -196,11 +196,6 @@ void Foam::functionObjects::tfsiCoupling::computeCellBoxes()
             }
         }
     }
-    bbVolume_.setSize(mesh_.nCells());
-    forAll(bbVolume_, i)
-    {
-        bbVolume_[i] = cellBoxes_[i].volume();
-    }
 }
 
 
@@ -297,9 +292,9 @@ void Foam::functionObjects::tfsiCoupling::exchange()
     cpl::send_all(inter_, sends, cpl::tag_velocity, timeout_, "the engine (velocity)");
     cpl::recv_all(inter_, recvs, cpl::tag_solid, timeout_, "the engine's solid fields");
 
-    // Add the engine ranks' partial sums and divide by V(BB(C_i)): eq. (37) with the weights (38).
-    scalarField alphaV(mesh_.nCells(), Zero);
-    vectorField alphaUsV(mesh_.nCells(), Zero);
+    // Add the engine ranks' numerators of B (37); the denominator sum_j w_ij is the largest one reported.
+    scalarField alphaN(mesh_.nCells(), Zero), denom(mesh_.nCells(), Zero);
+    vectorField momN(mesh_.nCells(), Zero);
     for (int e = 0; e < nEngineRanks_; ++e)
     {
         const cpl::StepHeader r = cpl::StepHeader::unpack(recvs[e].data());
@@ -310,8 +305,9 @@ void Foam::functionObjects::tfsiCoupling::exchange()
         {
             const label i = list[k];
             const double* q = body + cpl::solid_stride*k;
-            alphaV[i] += q[0];
-            alphaUsV[i] += vector(q[1], q[2], q[3]);
+            alphaN[i] += q[0];
+            momN[i] += vector(q[1], q[2], q[3]);
+            denom[i] = max(denom[i], q[4]);
         }
     }
 
@@ -320,10 +316,11 @@ void Foam::functionObjects::tfsiCoupling::exchange()
     volVectorField& Us = mesh_.lookupObjectRef<volVectorField>("U_s");
     forAll(alpha, i)
     {
-        const scalar a = bbVolume_[i] > 0 ? min(max(alphaV[i]/bbVolume_[i], 0), 1) : 0;
+        const scalar a = denom[i] > 0 ? min(max(alphaN[i]/denom[i], 0), 1) : 0;
         alpha[i] = a;
         g[i] = sharpen(a);
-        Us[i] = alphaV[i] > SMALL*bbVolume_[i] ? alphaUsV[i]/alphaV[i] : vector::zero;
+        // U_s: the solid's volume-weighted mean velocity in the cell, B(B'(v))/B(B'(1)) (docs/architecture.md)
+        Us[i] = alphaN[i] > SMALL*denom[i] ? momN[i]/alphaN[i] : vector::zero;
     }
     alpha.correctBoundaryConditions();
     g.correctBoundaryConditions();

@@ -72,8 +72,7 @@ class tfsiCoupling
         //- Local cell lists per engine rank (cells overlapping that rank's active box)
         std::vector<std::vector<label>> cellLists_;
 
-        //- Bounding-box volume per local cell (denominator of the pMesh -> CFD operator, eq. 37)
-        scalarField bbVolume_;
+        //- Bounding box of every local cell (what the pMesh weights (38) use)
         List<boundBox> cellBoxes_;
 
         //- Time index of the last exchange (one exchange per time step)

@@ -1,5 +1,7 @@
 // The engine's rigid particle clouds: lattice generation, slab partition, prescribed motion, active boxes,
-// and the particle-cuboid / cell-bounding-box overlap sums that the fluid turns into alpha_s and U_s.
+// the particle-cuboid / cell-bounding-box overlap sums, and the pMesh transfer (B o B') the fluid turns into
+// alpha_s and U_s.
+#include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
 #include "tfsi/coupling/protocol.hpp"
 
@@ -168,4 +170,86 @@ TEST_CASE("step headers survive pack and unpack", "[engine]") {
   CHECK(u.n_cells == h.n_cells);
   CHECK(u.solid_slip == h.solid_slip);
   CHECK(u.solid_cells == h.solid_cells);
+}
+
+namespace {
+engine::FluidCells fluid_cells(const Grid& g) {
+  engine::FluidCells c;
+  c.bb_min = g.lo;
+  c.bb_max = g.hi;
+  for (std::size_t i = 0; i < g.n; ++i) {
+    double v = 1;
+    for (int a = 0; a < 3; ++a) {
+      c.centre.push_back(0.5 * (g.lo[3 * i + a] + g.hi[3 * i + a]));
+      v *= g.hi[3 * i + a] - g.lo[3 * i + a];
+    }
+    c.volume.push_back(v);
+  }
+  return c;
+}
+}  // namespace
+
+TEST_CASE("pMesh transfer: B(B'(1)) equals the direct overlap fraction inside the domain", "[engine]") {
+  // Unaligned cells of 0.037 over [0, 0.74]^3; particles of 0.05 moved off the lattice.
+  std::vector<config::BodySpec> bodies{box_body({0.2, 0.2, 0.2}, {0.5, 0.45, 0.4}, config::BodyKind::Prescribed)};
+  bodies[0].motion.velocity = {0.2, 0.1, -0.3};
+  RigidCloud c = engine::make_rigid_cloud(bodies, 0.05);
+  engine::set_prescribed_velocity(c, bodies, 0.0);
+  for (double& x : c.x) x += 0.013;
+  const Grid g = grid({0, 0, 0}, 0.037, 20, 20, 20);
+  engine::PMeshTransfer t;
+  t.rebuild({fluid_cells(g)}, 0.05);
+  std::vector<std::vector<double>> sums;
+  t.solid_partial_sums(c.x.data(), c.v.data(), c.size(), sums);
+  REQUIRE(sums.size() == 1);
+  std::vector<double> av(g.n), auv(3 * g.n);
+  engine::particle_cell_overlap(c, g.n, g.lo.data(), g.hi.data(), av.data(), auv.data());
+  int checked = 0;
+  for (std::size_t i = 0; i < g.n; ++i) {
+    const double* q = &sums[0][5 * i];
+    const double vbb = std::pow(0.037, 3);
+    INFO("cell " << i);
+    // Every voxel under the cell is in the pMesh (the boundary voxels are 80 % fluid), so sum_j w_ij = V(BB).
+    // Off the lattice, B o B' spreads a particle over the voxels it cuts, so per cell it differs from the
+    // direct overlap; it is bounded by V(BB) and conserves the total (checked below).
+    CHECK(q[4] == Approx(vbb).epsilon(1e-12));
+    CHECK(q[0] >= -1e-18);
+    CHECK(q[0] <= vbb * (1 + 1e-12));
+    if (q[0] > 0) {
+      CHECK(q[1] / q[0] == Approx(0.2));
+      CHECK(q[2] / q[0] == Approx(0.1));
+      CHECK(q[3] / q[0] == Approx(-0.3));
+      ++checked;
+    }
+  }
+  CHECK(checked > 100);
+  // sum_i sum_j alpha_j w_ij = sum_j alpha_j sum_i w_ij = solid volume when every voxel is fully inside
+  // the cells' bounding boxes (an aligned cell grid covers each voxel exactly once).
+  double total = 0, direct = 0;
+  for (std::size_t i = 0; i < g.n; ++i) {
+    total += sums[0][5 * i];
+    direct += av[i];
+  }
+  CHECK(total == Approx(direct).epsilon(1e-12));
+  CHECK(total == Approx(c.size() * std::pow(0.05, 3)).epsilon(1e-12));
+}
+
+TEST_CASE("pMesh transfer: two engine ranks' numerators add up to one rank's", "[engine]") {
+  std::vector<config::BodySpec> bodies{box_body({0.2, 0.2, 0.2}, {0.6, 0.4, 0.4})};
+  RigidCloud all = engine::make_rigid_cloud(bodies, 0.05);
+  for (std::size_t p = 0; p < all.size(); ++p) all.x[3 * p + 1] += 0.004 * std::sin(double(p));  // off-lattice
+  const Grid g = grid({0, 0, 0}, 0.04, 20, 20, 20);
+  engine::PMeshTransfer one, part[2];
+  one.rebuild({fluid_cells(g)}, 0.05);
+  std::vector<std::vector<double>> s1, s2[2];
+  one.solid_partial_sums(all.x.data(), all.v.data(), all.size(), s1);
+  for (int r = 0; r < 2; ++r) {
+    const RigidCloud c = engine::partition_slabs(all, r, 2);
+    part[r].rebuild({fluid_cells(g)}, 0.05);
+    part[r].solid_partial_sums(c.x.data(), c.v.data(), c.size(), s2[r]);
+  }
+  for (std::size_t i = 0; i < g.n; ++i) {
+    CHECK(s2[0][0][5 * i] + s2[1][0][5 * i] == Approx(s1[0][5 * i]).margin(1e-15));
+    CHECK(s2[0][0][5 * i + 4] == s1[0][5 * i + 4]);
+  }
 }

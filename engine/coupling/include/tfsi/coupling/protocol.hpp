@@ -10,10 +10,11 @@
 //   regroup    engine ranks -> all fluid ranks: their active boxes (one per body they hold); fluid ranks ->
 //              engine ranks: the geometry (centre, volume, bounding box) of the cells overlapping any of
 //              that engine rank's boxes;
-//   step       fluid -> engine: header + u of the listed cells; engine -> fluid: header + partial sums
-//              (sum alpha V, sum alpha u_s V over the engine rank's own pMesh cells/particles) for the same
-//              cells; the fluid adds the partial sums of all engine ranks and divides by V(BB(C_i)), the
-//              denominator of (37) (the pMesh covers every cell's bounding box, so it is known locally);
+//   step       fluid -> engine: header + u of the listed cells; engine -> fluid: header + for the same
+//              cells the numerators of B (37) applied to B'(1) and B'(v) of the rank's own particles,
+//              and the denominator sum_j w_ij of its pMesh; the fluid adds the numerators of all engine
+//              ranks and divides by the largest denominator (a rank whose cells do not surround cell i
+//              sees fewer pMesh voxels there, never more);
 //   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
 //
 // A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
@@ -29,14 +30,14 @@
 
 namespace tfsi::coupling {
 
-constexpr int protocol_version = 1;
+constexpr int protocol_version = 2;
 constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
 constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 
 // Doubles per cell in each message body.
 constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
 constexpr int velocity_stride = 3;   // u_f(3)
-constexpr int solid_stride = 4;      // sum alpha V(overlap), sum alpha u_s V(overlap) (3)
+constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
 constexpr int header_size = 8;       // doubles at the head of every step message
 
 enum class Command : int { step = 1, stop = 2 };

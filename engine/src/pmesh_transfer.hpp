@@ -1,0 +1,48 @@
+// Solid -> fluid transfer through the pMesh: B' (40) from the particles to the pMesh voxels, then B (37)
+// with the bounding-box weights (38) to the CFD cells an engine rank received (interp/ operators).
+//
+// The pMesh lattice of every engine rank has spacing d_p and corners at integer multiples of d_p, so the
+// voxels of all ranks coincide and a particle on the lattice site (i + 1/2) d_p is exactly one voxel.
+// Each rank builds its pMesh over the cells it received (those overlapping its active boxes). For a cell
+// that touches one of its particles, the rank has all the cells around that cell (coupling.active_margin >=
+// one cell), so it sees the same pMesh voxels over the cell as a single rank would and the same
+// denominator sum_j w_ij. The fluid adds the ranks' numerators and takes that denominator.
+#pragma once
+
+#include "tfsi/interp/interp.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace tfsi::engine {
+
+// Geometry of the cells received from one fluid rank (3 doubles per cell for the vectors).
+struct FluidCells {
+  std::vector<double> centre, volume, bb_min, bb_max;
+  std::size_t size() const { return volume.size(); }
+};
+
+class PMeshTransfer {
+ public:
+  // (Re)builds the pMesh and the weights over all received cells (in fluid-rank order).
+  void rebuild(const std::vector<FluidCells>& cells, double spacing);
+
+  // For the received cells of fluid rank f: per cell 5 doubles,
+  //   sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
+  // with alpha = B'(1) and alpha u_s = B'(v) of this rank's particles (positions x, velocities v).
+  void solid_partial_sums(const double* x, const double* v, std::size_t n_particles,
+                          std::vector<std::vector<double>>& out_per_fluid_rank);
+
+  std::size_t voxels() const { return pmesh_.voxel_id.size(); }
+  double pmesh_volume() const { return pmesh_.volume(); }
+
+ private:
+  std::vector<std::size_t> offset_;  // first cell of each fluid rank in the concatenated list
+  std::vector<double> centre_, volume_, bb_min_, bb_max_;
+  interp::PMesh pmesh_;
+  interp::MeshWeights weights_;
+  std::vector<double> alpha_vox_, mom_vox_, alpha_cell_, mom_cell_;
+  bool empty_ = true;
+};
+
+}  // namespace tfsi::engine
