@@ -7,7 +7,8 @@ domain; an outer fluid region of 0.04 m surrounds the immersed walls and ends at
 The fluid is held inside by direct forcing alone. For each (Re, N) the script meshes, runs the coupled job
 (build/bin/tfsi), samples u(x = 0.5, y) and v(x, y = 0.5), compares them with Ghia's Tables I and II
 (read from ../shared/reference; entries flagged as suspect there are left out), and prints a table with the
-leakage flux (sum of |phi| over the dummy walls, m^3/s) and the slip (max |u| over fully solid cells, m/s).
+leakage flux (sum of |phi| over the dummy walls, m^3/s), the slip (max |u| over fully solid cells, m/s) and
+the largest net interface power over the run (W; <= 0 means the coupling only dissipates, Appendix A.4).
 
 usage: cavity.py [--re 100 1000] [--n 40 80] [--out DIR] [--np-fluid 1] [--plot FILE.png]
 """
@@ -229,9 +230,12 @@ def run_one(out, re_number, n, np_fluid):
     v_ours = interp2(grid[:, :, 1], xv, np.full_like(xv, 0.5))
     err = np.concatenate([u_ours - uu, v_ours - vv])
     summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
+    log = np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)
+    # Static walls take no energy from the flow and give none: the interface power must be <= 0 (A.4).
+    max_power = float(np.nanmax(log["power_net"]))
     return dict(name=name, re=re_number, n=n, cells=summary["fluid_cells"], particles=summary["particles"],
                 steps=summary["steps"], wall_s=wall, cores=np_fluid + 1, max_err=float(np.abs(err).max()),
-                rms_err=float(np.sqrt(np.mean(err ** 2))), leak=leak, slip=summary["solid_slip_final"], u=(yu, uu, u_ours), v=(xv, vv, v_ours))
+                rms_err=float(np.sqrt(np.mean(err ** 2))), leak=leak, slip=summary["solid_slip_final"], max_power=max_power, u=(yu, uu, u_ours), v=(xv, vv, v_ours))
 
 
 def main():
@@ -250,19 +254,21 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows = []
     print(f"{'case':24s} {'cells':>7s} {'particles':>9s} {'steps':>6s} {'max|err|':>9s} {'rms err':>8s} "
-          f"{'leak flux':>10s} {'slip':>9s} {'wall s':>7s} {'cores':>5s}")
+          f"{'leak flux':>10s} {'slip':>9s} {'max P_net':>10s} {'wall s':>7s} {'cores':>5s}")
     for re_number in a.re:
         for n in a.n:
             r = run_one(a.out, re_number, n, a.np_fluid)
             rows.append(r)
             print(f"{r['name']:24s} {r['cells']:7.0f} {r['particles']:9d} {r['steps']:6d} {r['max_err']:9.4f} "
-                  f"{r['rms_err']:8.4f} {r['leak']:10.3g} {r['slip']:9.2g} {r['wall_s']:7.1f} {r['cores']:5d}", flush=True)
+                  f"{r['rms_err']:8.4f} {r['leak']:10.3g} {r['slip']:9.2g} {r['max_power']:10.3g} {r['wall_s']:7.1f} {r['cores']:5d}", flush=True)
     bad = []
     for r in rows:
         if a.assert_max_err is not None and not r["max_err"] < a.assert_max_err:
             bad.append(f"{r['name']}: max |err| {r['max_err']:.4f} >= {a.assert_max_err}")
         if a.assert_leak is not None and not r["leak"] < a.assert_leak:
             bad.append(f"{r['name']}: leakage {r['leak']:.3g} >= {a.assert_leak}")
+        if a.assert_leak is not None and not r["max_power"] <= 0:
+            bad.append(f"{r['name']}: the interface power is positive ({r['max_power']:.3g} W): not dissipative")
     if a.json:
         with open(a.json, "w") as f:
             json.dump([{k: v for k, v in r.items() if k not in ("u", "v")} for r in rows], f, indent=1)

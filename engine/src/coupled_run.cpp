@@ -56,8 +56,12 @@ class EngineRun {
     double t = hello_.start_time;
     while (true) {
       const cpl::StepHeader h = receive_velocity();
-      if (static_cast<cpl::Command>(static_cast<int>(h.command)) == cpl::Command::stop) {
-        log_row(step, h.time, 0, h);
+      const bool stop = static_cast<cpl::Command>(static_cast<int>(h.command)) == cpl::Command::stop;
+      // Diagnostics of the fluid state at h.time: the fluid's forcing (in h) and the hydrodynamic force (32)
+      // on the particles, from the velocities just received (a stop message carries none).
+      const Forces forces = stop ? Forces(cfg_.bodies.size()) : hydrodynamic_forces(h.dt);
+      log_row(step, h.time, stop ? 0.0 : h.dt, h, forces);
+      if (stop) {
         acknowledge_stop();
         write_output(h.time, step, /*final_output=*/true);
         write_summary(step, h, wall0);
@@ -76,7 +80,6 @@ class EngineRun {
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
       send_solid(regroup_here);
       ++step;
-      log_row(step, t + dt, dt, h);
       write_output(t + dt, step);
       int regroup_any = 0;
       MPI_Allreduce(&regroup_here, &regroup_any, 1, MPI_INT, MPI_MAX, app_);
@@ -154,7 +157,10 @@ class EngineRun {
       if (ec) cpl::abort_job(side, "cannot create output folder " + dir.string() + ": " + ec.message(), 5);
       std::ofstream(dir / (cfg_.run.name + "_resolved.yaml")) << config::resolved_yaml(cfg_);
       std::ofstream csv(dir / (cfg_.run.name + "_coupling.csv"));
-      csv << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells\n";
+      csv << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells,"
+             "fluid_fx,fluid_fy,fluid_fz,solid_fx,solid_fy,solid_fz,power_fluid,power_solid,power_net,cd,cl";
+      for (const auto& b : cfg_.bodies) csv << "," << b.name << "_fx," << b.name << "_fy," << b.name << "_fz";
+      csv << "\n";
     }
     MPI_Barrier(app_);
     writer_ = std::make_unique<output::ParticleWriter>(app_, (dir / (cfg_.run.name + ".h5")).string());
@@ -218,7 +224,8 @@ class EngineRun {
   }
 
   cpl::StepHeader receive_velocity() {
-    std::vector<std::vector<double>> msg(n_fluid_);
+    std::vector<std::vector<double>>& msg = velocity_msg_;
+    msg.assign(n_fluid_, {});
     for (int f = 0; f < n_fluid_; ++f) msg[f].resize(cpl::header_size + cpl::velocity_stride * cells_[f].size());
     // A stop message carries the header only: receive with the step size and accept a shorter message.
     recv_velocity_phase(msg);
@@ -267,13 +274,67 @@ class EngineRun {
     cpl::send_all(inter_, out, cpl::tag_solid, timeout_, "the fluid (stop acknowledgement)");
   }
 
-  void log_row(long step, double t, double dt, const cpl::StepHeader& h) {
+  // Force on each body from the fluid by (32), b_h = rho_f (I_f->s[u_f] - u_s)/dt per unit volume, summed
+  // over its particles, and the solid-side interface power sum v . b_h V, eq. (A10).
+  struct Forces {
+    explicit Forces(std::size_t n_bodies) : body(3 * n_bodies, 0.0) {}
+    std::vector<double> body;  // 3 per body
+    double power = 0;
+  };
+
+  Forces hydrodynamic_forces(double dt) {
+    Forces out(cfg_.bodies.size());
+    const std::size_t n = cloud_.size();
+    std::vector<const double*> u(n_fluid_);
+    for (int f = 0; f < n_fluid_; ++f) u[f] = velocity_msg_[f].data() + cpl::header_size;
+    std::vector<double> up(3 * n);
+    transfer_.fluid_to_particles(u, cloud_.x.data(), n, up.data());  // I_f->s = F' o F (41)
+    const double vp = std::pow(cfg_.particles.spacing, 3);
+    const double scale = dt > 0 ? cfg_.fluid.rho / dt * vp : 0.0;
+    std::vector<double> local(out.body.size() + 1, 0.0);
+    for (std::size_t p = 0; p < n; ++p)
+      for (int k = 0; k < 3; ++k) {
+        const double fk = scale * (up[3 * p + k] - cloud_.v[3 * p + k]);  // (32) times V_p
+        local[3 * static_cast<std::size_t>(cloud_.body[p]) + k] += fk;
+        local.back() += cloud_.v[3 * p + k] * fk;
+      }
+    std::vector<double> global(local.size());
+    MPI_Allreduce(local.data(), global.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, app_);
+    std::copy(global.begin(), global.end() - 1, out.body.begin());
+    out.power = global.back();
+    return out;
+  }
+
+  void log_row(long step, double t, double dt, const cpl::StepHeader& h, const Forces& forces) {
     if (rank_ != 0) return;
+    // Fluid side: the force of the fluid on the bodies is minus what the forcing applied to the fluid.
+    const double rho = cfg_.fluid.rho;
+    double fb[3], fs[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) fb[k] = -rho * h.fluid_force[k];
+    for (std::size_t b = 0; b < cfg_.bodies.size(); ++b)
+      for (int k = 0; k < 3; ++k) fs[k] += forces.body[3 * b + k];
+    const double pf = rho * h.fluid_power, ps = forces.power;
+    double cd = NAN, cl = NAN;
+    const auto& dg = cfg_.diagnostics;
+    if (dg.coefficients()) {
+      // (43): Cd = -sum rho_f (f . u_hat) V / (1/2 rho_f U0^2 A), f the forcing on the fluid.
+      const double q = 0.5 * rho * *dg.reference_velocity * *dg.reference_velocity * *dg.reference_area;
+      cd = (fb[0] * dg.drag_direction[0] + fb[1] * dg.drag_direction[1] + fb[2] * dg.drag_direction[2]) / q;
+      cl = (fb[0] * dg.lift_direction[0] + fb[1] * dg.lift_direction[1] + fb[2] * dg.lift_direction[2]) / q;
+    }
     std::ofstream csv(fs::path(cfg_.run.output_dir) / (cfg_.run.name + "_coupling.csv"), std::ios::app);
-    char line[512];
-    std::snprintf(line, sizeof line, "%ld,%.12g,%.12g,%ld,%zu,%.12g,%.0f\n", step, t, dt, exchanged_total_,
-                  n_particles_global_, h.solid_slip, h.solid_cells);
+    char line[1024];
+    std::snprintf(line, sizeof line,
+                  "%ld,%.12g,%.12g,%ld,%zu,%.12g,%.0f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g",
+                  step, t, dt, exchanged_total_, n_particles_global_, h.solid_slip, h.solid_cells, fb[0], fb[1],
+                  fb[2], fs[0], fs[1], fs[2], pf, ps, pf + ps, cd, cl);
     csv << line;
+    for (std::size_t b = 0; b < cfg_.bodies.size(); ++b)
+      for (int k = 0; k < 3; ++k) {
+        std::snprintf(line, sizeof line, ",%.10g", forces.body[3 * b + k]);
+        csv << line;
+      }
+    csv << "\n";
   }
 
   void write_output(double t, long step, bool final_output = false) {
@@ -326,6 +387,7 @@ class EngineRun {
   std::vector<Box> announced_;
   std::vector<FluidCells> cells_;
   PMeshTransfer transfer_;
+  std::vector<std::vector<double>> velocity_msg_;  // the last velocity message of each fluid rank
   MeshTotals totals_;
   long exchanged_total_ = 0;
   int regroups_ = 0;

@@ -68,3 +68,18 @@ void PMeshTransfer::solid_partial_sums(const double* x, const double* v, std::si
 }
 
 }  // namespace tfsi::engine
+
+namespace tfsi::engine {
+
+void PMeshTransfer::fluid_to_particles(const std::vector<const double*>& u, const double* x, std::size_t n,
+                                       double* out) {
+  std::fill(out, out + 3 * n, 0.0);
+  if (empty_ || n == 0) return;
+  u_cells_.resize(3 * volume_.size());
+  for (std::size_t f = 0; f + 1 < offset_.size(); ++f)
+    std::copy(u[f], u[f] + 3 * (offset_[f + 1] - offset_[f]), u_cells_.begin() + 3 * offset_[f]);
+  const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n);
+  interp::fluid_to_particles(weights_, st, u_cells_.data(), 3, out, scratch_);  // F' o F, (36), (39)
+}
+
+}  // namespace tfsi::engine

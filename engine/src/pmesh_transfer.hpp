@@ -33,6 +33,11 @@ class PMeshTransfer {
   void solid_partial_sums(const double* x, const double* v, std::size_t n_particles,
                           std::vector<std::vector<double>>& out_per_fluid_rank);
 
+  // I_f->s = F' o F (41): the fluid velocity at the particles (3 per particle) from the velocities of the
+  // received cells (u_per_fluid_rank[f]: 3 per cell of fluid rank f, in the order they were received).
+  void fluid_to_particles(const std::vector<const double*>& u_per_fluid_rank, const double* x,
+                          std::size_t n_particles, double* u_particles);
+
   std::size_t voxels() const { return pmesh_.voxel_id.size(); }
   double pmesh_volume() const { return pmesh_.volume(); }
 
@@ -41,7 +46,7 @@ class PMeshTransfer {
   std::vector<double> centre_, volume_, bb_min_, bb_max_;
   interp::PMesh pmesh_;
   interp::MeshWeights weights_;
-  std::vector<double> alpha_vox_, mom_vox_, alpha_cell_, mom_cell_;
+  std::vector<double> alpha_vox_, mom_vox_, alpha_cell_, mom_cell_, u_cells_, scratch_;
   bool empty_ = true;
 };
 

@@ -75,10 +75,13 @@ Foam::functionObjects::tfsiCoupling::tfsiCoupling
     regroupNext_(false),
     stopped_(false),
     solidSlip_(0),
-    solidCells_(0)
+    solidCells_(0),
+    forcingForce_(Zero),
+    forcingPower_(0)
 {
     storeScalar(mesh_, "alpha_s", true);
     storeScalar(mesh_, "g_s", false);
+    storeScalar(mesh_, "tfsi_c", false);  // forcing coefficient c_P/V_P (1/s), set by tfsiDirectForcing
     auto* Us = new volVectorField
     (
         IOobject("U_s", mesh_.time().timeName(), mesh_, IOobject::NO_READ, IOobject::AUTO_WRITE),
@@ -259,6 +262,8 @@ tfsi::coupling::StepHeader Foam::functionObjects::tfsiCoupling::header(const int
     h.dt = t.deltaTValue();
     h.solid_slip = solidSlip_;
     h.solid_cells = solidCells_;
+    for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcingForce_[k];
+    h.fluid_power = forcingPower_;
     return h;
 }
 
@@ -328,13 +333,18 @@ void Foam::functionObjects::tfsiCoupling::exchange()
 }
 
 
-void Foam::functionObjects::tfsiCoupling::updateSolidSlip()
+void Foam::functionObjects::tfsiCoupling::measureForcing()
 {
+    // After the solve: the slip inside the solid, and the force and power the direct forcing put into the
+    // fluid, f_P = (c_P/V_P)(U_s - U) with the coefficient of tfsiDirectForcing (per unit density).
     const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
     const volScalarField& alpha = mesh_.lookupObject<volScalarField>("alpha_s");
     const volVectorField& Us = mesh_.lookupObject<volVectorField>("U_s");
-    scalar slip = 0;
+    const volScalarField& c = mesh_.lookupObject<volScalarField>("tfsi_c");
+    const scalarField& V = mesh_.V();
+    scalar slip = 0, power = 0;
     label n = 0;
+    vector force = Zero;
     forAll(alpha, i)
     {
         if (alpha[i] >= 0.999)
@@ -342,9 +352,17 @@ void Foam::functionObjects::tfsiCoupling::updateSolidSlip()
             slip = max(slip, mag(U[i] - Us[i]));
             ++n;
         }
+        if (c[i] > 0)
+        {
+            const vector f = c[i]*(Us[i] - U[i]);
+            force += f*V[i];
+            power += (U[i] & f)*V[i];
+        }
     }
     solidSlip_ = returnReduce(slip, maxOp<scalar>());
     solidCells_ = returnReduce(n, sumOp<label>());
+    forcingForce_ = returnReduce(force, sumOp<vector>());
+    forcingPower_ = returnReduce(power, sumOp<scalar>());
 }
 
 
@@ -353,7 +371,7 @@ void Foam::functionObjects::tfsiCoupling::stop()
     if (stopped_ || inter_ == MPI_COMM_NULL) return;
     // The engine regroups right after flagging it, also after the last step: answer that phase first.
     if (regroupNext_) regroup();
-    updateSolidSlip();
+    measureForcing();
     const Time& t = mesh_.time();
     const auto head = header(static_cast<int>(cpl::Command::stop)).pack();
     std::vector<std::vector<double>> sends(nEngineRanks_, std::vector<double>(head.begin(), head.end()));
@@ -412,7 +430,7 @@ bool Foam::functionObjects::tfsiCoupling::execute()
                 << exit(FatalError);
         }
     }
-    updateSolidSlip();
+    measureForcing();
     exchange();
     return true;
 }

@@ -84,6 +84,10 @@ class tfsiCoupling
         scalar solidSlip_;
         label solidCells_;
 
+        //- Force and power of the direct forcing on the fluid in the last step (per unit density)
+        vector forcingForce_;
+        scalar forcingPower_;
+
 
     // Private Member Functions
 
@@ -92,7 +96,7 @@ class tfsiCoupling
         void regroup();
         void exchange();
         void stop();
-        void updateSolidSlip();
+        void measureForcing();
 
         //- Header of a step or stop message about the current time
         tfsi::coupling::StepHeader header(const int command) const;

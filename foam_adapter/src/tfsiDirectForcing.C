@@ -36,6 +36,7 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     (
         !mesh_.foundObject<volScalarField>("g_s")
      || !mesh_.foundObject<volVectorField>("U_s")
+     || !mesh_.foundObject<volScalarField>("tfsi_c")
     )
     {
         FatalErrorInFunction
@@ -45,6 +46,7 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     }
     const volScalarField& g = mesh_.lookupObject<volScalarField>("g_s");
     const volVectorField& Us = mesh_.lookupObject<volVectorField>("U_s");
+    volScalarField& cOut = const_cast<volScalarField&>(mesh_.lookupObject<volScalarField>("tfsi_c"));
 
     // Eq. (35) through the assembled row: c = g/(1-g) A_P V (see the class description).
     const scalarField A(eqn.A()().primitiveField());
@@ -54,10 +56,12 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     forAll(g, i)
     {
         const scalar gi = min(g[i], gMax_);
+        cOut[i] = 0;
         if (gi <= 0) continue;
         const scalar c = gi/(1 - gi)*A[i]*V[i];
         diag[i] += c;
         source[i] += c*Us[i];
+        cOut[i] = c/V[i];   // read back by tfsiCoupling for the force and power diagnostics
     }
 }
 

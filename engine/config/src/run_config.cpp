@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -145,6 +146,16 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   if (sh["width"]) s.width = sh["width"].as<double>();
   if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
 
+  const YAML::Node dg = r["diagnostics"];
+  if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
+  if (dg["reference_area"]) c.diagnostics.reference_area = dg["reference_area"].as<double>();
+  for (auto [key, out] : {std::pair{"drag_direction", &c.diagnostics.drag_direction},
+                          std::pair{"lift_direction", &c.diagnostics.lift_direction}}) {
+    const Vec3 d = vec(dg[key]);
+    const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    *out = {d[0] / n, d[1] / n, d[2] / n};
+  }
+
   for (const auto& b : r["bodies"]) {
     BodySpec body;
     body.name = b["name"].as<std::string>();
@@ -243,6 +254,13 @@ std::string resolved_yaml(const RunConfig& c) {
 
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;
   emit_num(e, "rho", c.fluid.rho);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
+  if (c.diagnostics.reference_velocity) emit_num(e, "reference_velocity", *c.diagnostics.reference_velocity);
+  if (c.diagnostics.reference_area) emit_num(e, "reference_area", *c.diagnostics.reference_area);
+  emit_vec(e, "drag_direction", c.diagnostics.drag_direction);
+  emit_vec(e, "lift_direction", c.diagnostics.lift_direction);
   e << YAML::EndMap;
 
   e << YAML::Key << "particles" << YAML::Value << YAML::BeginMap;

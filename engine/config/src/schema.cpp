@@ -41,6 +41,7 @@ std::vector<Entry> declare() {
   add(key("", "fluid", VT::Map).required().doc_("Fluid properties."));
   add(key("", "particles", VT::Map).required().doc_("Peridynamic particle discretisation."));
   add(key("", "forcing", VT::Map).def("{}").doc_("Direct-forcing immersed-boundary options."));
+  add(key("", "diagnostics", VT::Map).def("{}").doc_("Force diagnostics written every step (forces, power, Cd and Cl of eq. 43)."));
   add(key("", "bodies", VT::MapList).required().at_least(1).doc_("The immersed bodies (non-empty list)."));
 
   add(key("run", "name", VT::String).optional("the YAML file's stem (characters outside [A-Za-z0-9_.-] become _)").matches(kNamePattern).doc_("Run name; names the output files <name>.h5 and <name>.xdmf."));
@@ -61,6 +62,11 @@ std::vector<Entry> declare() {
   add(key("forcing.sharpening", "exponent", VT::Number).def("1.2").ge(1).le(10).only_when("type", {"power"}).doc_("Exponent m of g = alpha^m (eq. 58 requires m >= 1; the paper uses m = 1.2)."));
   add(key("forcing.sharpening", "width", VT::Number).def("0.1").gt(0).le(1).only_when("type", {"tanh"}).doc_("Sharpening width l_w of the tanh form, in units of alpha (eq. 58)."));
   add(key("forcing.sharpening", "threshold", VT::Number).def("0.5").ge(0).le(1).only_when("type", {"tanh"}).doc_("Threshold alpha_st of the tanh form (eq. 58)."));
+
+  add(key("diagnostics", "reference_velocity", VT::Number).optional("none: no Cd, Cl").gt(0).in("m/s").doc_("U0 of the force coefficients (43); with reference_area, Cd and Cl are written."));
+  add(key("diagnostics", "reference_area", VT::Number).optional("none: no Cd, Cl").gt(0).in("m^2").doc_("Projected area A of the force coefficients (43); for a 2D case, D times the mesh depth."));
+  add(key("diagnostics", "drag_direction", VT::Vector3).def("[1, 0, 0]").doc_("Direction u_hat of the drag (normalised; nonzero)."));
+  add(key("diagnostics", "lift_direction", VT::Vector3).def("[0, 1, 0]").doc_("Direction of the lift (normalised; nonzero)."));
 
   add(key("bodies[]", "name", VT::String).required().matches(kNamePattern).doc_("Unique body name."));
   add(key("bodies[]", "kind", VT::String).required().one_of({"static", "prescribed"}).reserve("deformable", "deformable bodies are not supported yet (they come with a later schema addition)").doc_("static: fixed in place; prescribed: rigid with the velocity law of motion."));
@@ -105,6 +111,14 @@ std::vector<Rule> declare_rules() {
                  const Vec3 a = vec_of(res["axis"]);
                  if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) {
                    fail_at(in["axis"], path + ".axis", "axis must be nonzero (its length is the cylinder length)");
+                 }
+               }});
+  r.push_back({"diagnostics", "drag and lift directions are not the zero vector.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 for (const char* k : {"drag_direction", "lift_direction"}) {
+                   const Vec3 d = vec_of(res[k]);
+                   if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0)
+                     fail_at(in[k] ? in[k] : in, path + "." + k, std::string(k) + " must be nonzero");
                  }
                }});
   r.push_back({"", "bodies: names are unique.",

@@ -9,7 +9,8 @@
 namespace tfsi::coupling {
 
 std::array<double, header_size> StepHeader::pack() const {
-  return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells};
+  return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells,
+          fluid_force[0], fluid_force[1], fluid_force[2], fluid_power};
 }
 
 StepHeader StepHeader::unpack(const double* p) {
@@ -22,6 +23,8 @@ StepHeader StepHeader::unpack(const double* p) {
   h.n_cells = p[5];
   h.solid_slip = p[6];
   h.solid_cells = p[7];
+  for (int k = 0; k < 3; ++k) h.fluid_force[k] = p[8 + k];
+  h.fluid_power = p[11];
   return h;
 }
 

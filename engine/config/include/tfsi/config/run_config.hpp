@@ -110,6 +110,15 @@ struct ForcingSection {
   SharpeningSpec sharpening;
 };
 
+// Force diagnostics; Cd and Cl (43) when both reference values are given.
+struct DiagnosticsSection {
+  std::optional<double> reference_velocity;  // U0, m/s
+  std::optional<double> reference_area;      // A, m^2
+  Vec3 drag_direction{1, 0, 0};              // normalised
+  Vec3 lift_direction{0, 1, 0};              // normalised
+  bool coefficients() const { return reference_velocity && reference_area; }
+};
+
 struct RunConfig {
   int version = 1;
   std::string source_file;  // absolute path of the YAML file it was read from
@@ -118,6 +127,7 @@ struct RunConfig {
   FluidSection fluid;
   ParticleSection particles;
   ForcingSection forcing;
+  DiagnosticsSection diagnostics;
   std::vector<BodySpec> bodies;
 };
 

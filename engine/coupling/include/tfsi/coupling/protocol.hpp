@@ -38,7 +38,7 @@ constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
 constexpr int velocity_stride = 3;   // u_f(3)
 constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
-constexpr int header_size = 8;       // doubles at the head of every step message
+constexpr int header_size = 12;      // doubles at the head of every step message
 
 enum class Command : int { step = 1, stop = 2 };
 
@@ -75,6 +75,11 @@ struct StepHeader {
   double n_cells = 0;                                  // cells in the body of this message
   double solid_slip = 0;   // fluid -> engine: max |u - u_s| over cells with alpha_s >= 0.999 (all fluid ranks)
   double solid_cells = 0;  // fluid -> engine: number of such cells
+  // fluid -> engine, about the step just solved (all fluid ranks), per unit fluid density (the engine
+  // multiplies by rho): the force the direct forcing applied to the fluid, sum_i f_i V_i, and its power
+  // sum_i u_i . f_i V_i, eq. (A9).
+  double fluid_force[3] = {0, 0, 0};
+  double fluid_power = 0;
   std::array<double, header_size> pack() const;
   static StepHeader unpack(const double* p);
 };
