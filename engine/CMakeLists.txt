@@ -17,3 +17,4 @@ set_target_properties(tfsi-engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 # The launcher, bin/tfsi (run, check): hides the MPMD launch details.
 configure_file(launcher/tfsi.in ${CMAKE_BINARY_DIR}/bin/tfsi COPYONLY)
 file(CHMOD ${CMAKE_BINARY_DIR}/bin/tfsi PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+configure_file(launcher/tfsi_post.py ${CMAKE_BINARY_DIR}/bin/tfsi_post.py COPYONLY)

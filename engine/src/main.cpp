@@ -2,6 +2,7 @@
 //   mpirun -np N pimpleFoam -parallel : -np M tfsi-engine run run.yaml
 // (normally launched through bin/tfsi, which also validates the config before starting any MPI job).
 #include "coupled_run.hpp"
+#include "rigid_cloud.hpp"
 #include "tfsi/config/run_config.hpp"
 #include "tfsi/coupling/protocol.hpp"
 
@@ -11,12 +12,14 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <vector>
 
 namespace {
 
 const char* const usage =
     "usage: tfsi-engine run CONFIG.yaml     run as the engine of a coupled MPMD job\n"
     "       tfsi-engine check CONFIG.yaml   validate the config (no MPI); exit 0 if valid, 2 if not\n"
+    "       tfsi-engine info CONFIG.yaml    what the scene will compute: bodies, particles, work, memory\n"
     "       tfsi-engine schema              print the config reference (docs/config.md)\n"
     "       tfsi-engine --version | --help\n";
 
@@ -31,6 +34,33 @@ int check(const std::string& path) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
+}
+
+int info(const std::string& path) {
+  tfsi::config::RunConfig cfg;
+  try {
+    cfg = tfsi::config::load_run_config(path);
+  } catch (const tfsi::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  const tfsi::engine::RigidCloud cloud = tfsi::engine::make_rigid_cloud(cfg.bodies, cfg.particles.spacing);
+  std::vector<std::size_t> per_body(cfg.bodies.size(), 0);
+  for (int b : cloud.body) ++per_body[static_cast<std::size_t>(b)];
+  std::printf("run '%s' (%s)\n  d_p = %g m, horizon %g m (%g d_p), fluid rho = %g kg/m^3\n", cfg.run.name.c_str(),
+              path.c_str(), cfg.particles.spacing, cfg.particles.horizon(), cfg.particles.horizon_ratio,
+              cfg.fluid.rho);
+  std::printf("  %-16s %-11s %10s  %s\n", "body", "kind", "particles", "work per step");
+  for (std::size_t b = 0; b < cfg.bodies.size(); ++b)
+    std::printf("  %-16s %-11s %10zu  %s\n", cfg.bodies[b].name.c_str(), tfsi::config::to_string(cfg.bodies[b].kind).c_str(),
+                per_body[b], cfg.bodies[b].kind == tfsi::config::BodyKind::Static ? "transfer only (no PD, no motion)"
+                                                                                  : "transfer + prescribed motion (no PD)");
+  // Memory: positions, reference positions, velocities (9 doubles), id and body (12 bytes) per particle.
+  const double mib = cloud.size() * (9 * 8 + 12) / 1048576.0;
+  std::printf("  total %zu particles, about %.2f MiB of particle data; cells exchanged: those within %g m of a "
+              "body (coupling.active_margin)\n",
+              cloud.size(), mib, cfg.coupling.active_margin);
+  return 0;
 }
 
 int run(const std::string& path) {
@@ -72,6 +102,7 @@ int main(int argc, char** argv) {
     std::fputs(tfsi::config::config_reference_markdown().c_str(), stdout);
     return 0;
   }
+  if (cmd == "info" && argc == 3) return info(argv[2]);
   if ((cmd == "check" || cmd == "run") && argc == 3) return cmd == "check" ? check(argv[2]) : run(argv[2]);
   if (argc == 2 && cmd.size() > 5 && (cmd.rfind(".yaml") == cmd.size() - 5 || cmd.rfind(".yml") == cmd.size() - 4))
     return run(cmd);
