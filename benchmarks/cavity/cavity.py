@@ -15,20 +15,17 @@ usage: cavity.py [--re 100 1000] [--n 40 80] [--out DIR] [--np-fluid 1] [--plot 
 import argparse
 import csv
 import json
-import math
 import os
 import re
 import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-SHARED = os.environ.get("TFSI_SHARED_DIR", os.path.join(os.path.dirname(REPO), "shared"))
-TFSI = os.environ.get("TFSI", os.path.join(REPO, "build", "bin", "tfsi"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import foamcase as fc  # noqa: E402
+from foamcase import HEADER, REPO, SHARED, write  # noqa: E402
 
 L = 1.0          # cavity size, m
 DP = 0.02        # particle spacing, m (paper)
@@ -36,15 +33,6 @@ WALL = 3 * DP    # immersed wall thickness
 OUTER = 0.04     # outer fluid region beyond the immersed walls
 X0, X1 = -WALL - OUTER, L + WALL + OUTER
 Y0, Y1 = -WALL - OUTER, L
-
-HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
-
-
-def write(path, text):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, "w") as f:
-        f.write(text)
-
 
 def make_case(case, re_number, n):
     """n = cells across the cavity; the mesh is uniform and aligned with the particle lattice."""
@@ -92,38 +80,8 @@ boundary
 );
 """)
     info_blocks = (nw, nc)
-    write(f"{case}/system/controlDict", HEADER % ("dictionary", "controlDict") + f"""
-application pimpleFoam; startFrom startTime; startTime 0; stopAt endTime; endTime {t_end};
-deltaT {dt}; writeControl runTime; writeInterval {t_end}; purgeWrite 0; writeFormat ascii;
-writePrecision 12; timeFormat general; timePrecision 8; runTimeModifiable false;
-libs ("libtfsiFoamAdapter.so");
-functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} }}
-""")
-    write(f"{case}/system/fvSchemes", HEADER % ("dictionary", "fvSchemes") + """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; }
-divSchemes { default none; div(phi,U) Gauss linear; div((nuEff*dev2(T(grad(U))))) Gauss linear; }
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
-    write(f"{case}/system/fvSolution", HEADER % ("dictionary", "fvSolution") + """
-solvers
-{
-    p { solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }
-    pFinal { $p; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-10; relTol 0; }
-}
-PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""")
-    write(f"{case}/system/decomposeParDict", HEADER % ("dictionary", "decomposeParDict") +
-          "numberOfSubdomains 2; method simple; coeffs { n (2 1 1); }\n")
-    write(f"{case}/constant/transportProperties", HEADER % ("dictionary", "transportProperties") +
-          f"transportModel Newtonian; nu {nu};\n")
-    write(f"{case}/constant/turbulenceProperties", HEADER % ("dictionary", "turbulenceProperties") +
-          "simulationType laminar;\n")
-    write(f"{case}/constant/fvOptions", HEADER % ("dictionary", "fvOptions") +
-          'tfsiForcing { type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); }\n')
+    fc.control_dict(case, t_end, dt, "runTime", t_end)
+    fc.write_common(case, nu)
     write(f"{case}/0/U", HEADER % ("volVectorField", "U") + """
 dimensions [0 1 -1 0 0 0 0]; internalField uniform (0 0 0);
 boundaryField { lid { type fixedValue; value uniform (1 0 0); } outer { type zeroGradient; } frontAndBack { type empty; } }
@@ -150,14 +108,6 @@ bodies:
 """)
 
 
-def read_vectors(path):
-    text = open(path).read()
-    m = re.search(r"internalField\s+nonuniform\s+List<vector>\s*(\d+)\s*\(", text)
-    n = int(m.group(1))
-    vals = re.findall(r"\(([^()]*)\)", text[m.end():])[:n]
-    return np.array([[float(x) for x in v.split()] for v in vals])
-
-
 def patch_flux(path, patch):
     """Sum of |phi| over the faces of one boundary patch."""
     text = open(path).read()
@@ -166,23 +116,6 @@ def patch_flux(path, patch):
     if m.group(4) is not None:
         return abs(float(m.group(4)))
     return float(np.abs(np.array(m.group(3).split(), dtype=float)).sum())
-
-
-def sample(U, info):
-    """Bilinear samples of u on x = 0.5 and of v on y = 0.5 (cell-centre data of the uniform block)."""
-    nx, ny, dx = info["nx"], info["ny"], info["dx"]
-    xc = X0 + (np.arange(nx) + 0.5) * dx
-    yc = Y0 + (np.arange(ny) + 0.5) * dx
-
-    def interp2(f, x, y):
-        i = np.clip(np.searchsorted(xc, x) - 1, 0, nx - 2)
-        j = np.clip(np.searchsorted(yc, y) - 1, 0, ny - 2)
-        tx = (x - xc[i]) / dx
-        ty = (y - yc[j]) / dx
-        return ((1 - tx) * (1 - ty) * f[j, i] + tx * (1 - ty) * f[j, i + 1] +
-                (1 - tx) * ty * f[j + 1, i] + tx * ty * f[j + 1, i + 1])
-
-    return interp2
 
 
 def ghia(re_number):
@@ -205,19 +138,13 @@ def run_one(out, re_number, n, np_fluid):
     info = make_case(os.path.join(src, "case"), re_number, n)
     make_config(os.path.join(src, "run.yaml"), name)
     run_dir = os.path.join(out, name)
-    t0 = time.time()
-    p = subprocess.run([TFSI, "run", "-n", str(np_fluid), "-m", "1", "-o", run_dir, "--force",
-                        os.path.join(src, "case"), os.path.join(src, "run.yaml")], capture_output=True, text=True)
-    wall = time.time() - t0
-    if p.returncode != 0:
-        sys.exit(f"cavity: {name} failed ({p.returncode}):\n{p.stderr[-2000:]}")
+    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
     case = os.path.join(run_dir, "case")
     tdir = f"{info['t_end']:g}"
     if np_fluid > 1:
         subprocess.run(["reconstructPar", "-latestTime", "-case", case], capture_output=True, check=True)
-    U = read_vectors(os.path.join(case, tdir, "U"))
+    U = fc.read_vectors(os.path.join(case, tdir, "U"))
     leak = patch_flux(os.path.join(case, tdir, "phi"), "outer")
-    interp2 = sample(U, info)
     # blockMesh numbers cells block by block, x fastest inside a block: assemble the global (ny, nx) grid.
     nw, nc = info["blocks"]
     parts, start = [], 0
@@ -226,8 +153,10 @@ def run_one(out, re_number, n, np_fluid):
         start += w * info["ny"]
     grid = np.concatenate(parts, axis=1)
     yu, uu, xv, vv = ghia(re_number)
-    u_ours = interp2(grid[:, :, 0], np.full_like(yu, 0.5), yu)
-    v_ours = interp2(grid[:, :, 1], xv, np.full_like(xv, 0.5))
+    xc = X0 + (np.arange(info["nx"]) + 0.5) * info["dx"]
+    yc = Y0 + (np.arange(info["ny"]) + 0.5) * info["dx"]
+    u_ours = fc.bilinear(grid[:, :, 0], xc, yc, np.full_like(yu, 0.5), yu)
+    v_ours = fc.bilinear(grid[:, :, 1], xc, yc, xv, np.full_like(xv, 0.5))
     err = np.concatenate([u_ours - uu, v_ours - vv])
     summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
     log = np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)

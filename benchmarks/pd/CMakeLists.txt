@@ -1,1 +1,8 @@
-# benchmarks/pd: registered here
+# PD benchmarks (opt-in executables; timing never asserted). Run: bench_pd_step [n_side ...];
+# mpiexec -np M bench_pd_mpi [n_side ...]
+add_executable(bench_pd_step bench_pd_step.cpp)
+target_link_libraries(bench_pd_step PRIVATE tfsi_pd tfsi_warnings)
+if(TARGET tfsi_pd_mpi)
+  add_executable(bench_pd_mpi bench_pd_mpi.cpp)
+  target_link_libraries(bench_pd_mpi PRIVATE tfsi_pd_mpi MPI::MPI_C tfsi_warnings)
+endif()

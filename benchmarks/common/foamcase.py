@@ -1,0 +1,91 @@
+"""Small helpers shared by the coupled benchmarks: write an OpenFOAM case, run it through build/bin/tfsi,
+read fields back. Plain Python (Debian's /usr/bin/python3 with numpy)."""
+import os
+import re
+import subprocess
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+SHARED = os.environ.get("TFSI_SHARED_DIR", os.path.join(os.path.dirname(REPO), "shared"))
+TFSI = os.environ.get("TFSI", os.path.join(REPO, "build", "bin", "tfsi"))
+
+HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
+
+
+def write(path, text):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def write_common(case, nu, with_decompose=True):
+    """fvSchemes, fvSolution (PIMPLE), transport, laminar turbulence, the tfsi fvOption."""
+    write(f"{case}/system/fvSchemes", HEADER % ("dictionary", "fvSchemes") + """
+ddtSchemes { default Euler; }
+gradSchemes { default Gauss linear; }
+divSchemes { default none; div(phi,U) Gauss linear; div((nuEff*dev2(T(grad(U))))) Gauss linear; }
+laplacianSchemes { default Gauss linear corrected; }
+interpolationSchemes { default linear; }
+snGradSchemes { default corrected; }
+""")
+    write(f"{case}/system/fvSolution", HEADER % ("dictionary", "fvSolution") + """
+solvers
+{
+    p { solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }
+    pFinal { $p; relTol 0; }
+    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-10; relTol 0; }
+}
+PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
+""")
+    if with_decompose:
+        write(f"{case}/system/decomposeParDict", HEADER % ("dictionary", "decomposeParDict") +
+              "numberOfSubdomains 2; method simple; coeffs { n (2 1 1); }\n")
+    write(f"{case}/constant/transportProperties", HEADER % ("dictionary", "transportProperties") +
+          f"transportModel Newtonian; nu {nu};\n")
+    write(f"{case}/constant/turbulenceProperties", HEADER % ("dictionary", "turbulenceProperties") +
+          "simulationType laminar;\n")
+    write(f"{case}/constant/fvOptions", HEADER % ("dictionary", "fvOptions") +
+          'tfsiForcing { type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); }\n')
+
+
+def control_dict(case, t_end, dt, write_control, write_interval):
+    write(f"{case}/system/controlDict", HEADER % ("dictionary", "controlDict") + f"""
+application pimpleFoam; startFrom startTime; startTime 0; stopAt endTime; endTime {t_end};
+deltaT {dt}; writeControl {write_control}; writeInterval {write_interval}; purgeWrite 0; writeFormat ascii;
+writePrecision 12; timeFormat general; timePrecision 10; runTimeModifiable false;
+libs ("libtfsiFoamAdapter.so");
+functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} }}
+""")
+
+
+def run_tfsi(case, config, run_dir, np_fluid=1, np_engine=1):
+    """Runs the coupled job; returns wall seconds. Exits with the job's log tail on failure."""
+    t0 = time.time()
+    p = subprocess.run([TFSI, "run", "-n", str(np_fluid), "-m", str(np_engine), "-o", run_dir, "--force", case,
+                        config], capture_output=True, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"{run_dir}: the coupled job failed ({p.returncode}):\n{p.stderr[-2000:]}")
+    return time.time() - t0
+
+
+def read_vectors(path):
+    """internalField of an ASCII volVectorField (nonuniform List<vector>)."""
+    text = open(path).read()
+    m = re.search(r"internalField\s+nonuniform\s+List<vector>\s*(\d+)\s*\(", text)
+    n = int(m.group(1))
+    vals = re.findall(r"\(([^()]*)\)", text[m.end():])[:n]
+    return np.array([[float(x) for x in v.split()] for v in vals])
+
+
+def bilinear(f, xc, yc, x, y):
+    """Bilinear interpolation of cell-centre data f[j, i] on the uniform centres xc, yc at points (x, y)."""
+    dx, dy = xc[1] - xc[0], yc[1] - yc[0]
+    i = np.clip(np.searchsorted(xc, x) - 1, 0, len(xc) - 2)
+    j = np.clip(np.searchsorted(yc, y) - 1, 0, len(yc) - 2)
+    tx = (x - xc[i]) / dx
+    ty = (y - yc[j]) / dy
+    return ((1 - tx) * (1 - ty) * f[j, i] + tx * (1 - ty) * f[j, i + 1] +
+            (1 - tx) * ty * f[j + 1, i] + tx * ty * f[j + 1, i + 1])

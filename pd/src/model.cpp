@@ -1,0 +1,681 @@
+#include "tfsi/pd/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "nosb_kernels.hpp"
+#include "tfsi/pd/laws.hpp"
+#include "tfsi/pd/mat3.hpp"
+
+namespace tfsi::pd {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Uniform cell list over points (cell size h >= search radius), used once per build.
+struct CellList {
+  double lo[3], h;
+  long nc[3];
+  std::vector<std::size_t> start;
+  std::vector<std::int32_t> idx;
+  long cell_of(double p, int k) const {
+    long c = static_cast<long>(std::floor((p - lo[k]) / h));
+    return std::clamp(c, 0L, nc[k] - 1);
+  }
+  void build(const double* p, std::size_t n, double hh) {
+    h = hh;
+    double hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = 1e300;
+      hi[k] = -1e300;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[3 * i + k]);
+        hi[k] = std::max(hi[k], p[3 * i + k]);
+      }
+    if (n == 0)
+      for (int k = 0; k < 3; ++k) lo[k] = hi[k] = 0.0;
+    for (int k = 0; k < 3; ++k) nc[k] = std::max(1L, static_cast<long>(std::floor((hi[k] - lo[k]) / h)) + 1);
+    const std::size_t ncell = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
+    start.assign(ncell + 1, 0);
+    std::vector<std::size_t> cid(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      cid[i] = static_cast<std::size_t>((cell_of(p[3 * i], 0) * nc[1] + cell_of(p[3 * i + 1], 1)) * nc[2] +
+                                        cell_of(p[3 * i + 2], 2));
+      ++start[cid[i] + 1];
+    }
+    for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
+    idx.resize(n);
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) idx[fill[cid[i]]++] = static_cast<std::int32_t>(i);
+  }
+  // Calls fn(j) for every point in the cells overlapping the box [q - r, q + r].
+  template <class Fn>
+  void visit(const double q[3], double r, Fn&& fn) const {
+    long c0[3], c1[3];
+    for (int k = 0; k < 3; ++k) {
+      c0[k] = static_cast<long>(std::floor((q[k] - r - lo[k]) / h));
+      c1[k] = static_cast<long>(std::floor((q[k] + r - lo[k]) / h));
+      c0[k] = std::max(c0[k], 0L);
+      c1[k] = std::min(c1[k], nc[k] - 1);
+      if (c0[k] > c1[k]) return;
+    }
+    for (long a = c0[0]; a <= c1[0]; ++a)
+      for (long b = c0[1]; b <= c1[1]; ++b)
+        for (long c = c0[2]; c <= c1[2]; ++c) {
+          const std::size_t cell = static_cast<std::size_t>((a * nc[1] + b) * nc[2] + c);
+          for (std::size_t s = start[cell]; s < start[cell + 1]; ++s) fn(static_cast<std::size_t>(idx[s]));
+        }
+  }
+};
+
+double influence(Influence w, double len, double delta) { return w == Influence::Constant ? 1.0 : delta / len; }
+}  // namespace
+
+Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams& material, std::vector<double> volumes)
+    : opt_(opt), x_(std::move(x_ref)) {
+  if (x_.size() % 3 != 0) throw std::invalid_argument("pd::Model: x_ref must hold 3 values per particle");
+  if (!(opt_.dp > 0.0) || !(opt_.horizon_factor > 0.0))
+    throw std::invalid_argument("pd::Model: Options.dp and Options.horizon_factor must be > 0");
+  n_ = x_.size() / 3;
+  if (n_ > static_cast<std::size_t>(INT32_MAX)) throw std::invalid_argument("pd::Model: too many particles");
+  delta_ = opt_.horizon_factor * opt_.dp;
+  if (volumes.empty()) volumes.assign(n_, opt_.dp * opt_.dp * opt_.dp);
+  if (volumes.size() != n_) throw std::invalid_argument("pd::Model: volumes must hold one value per particle");
+  vol_ = std::move(volumes);
+  y_ = x_;
+  v_.assign(3 * n_, 0.0);
+  a_.assign(3 * n_, 0.0);
+  f_.assign(3 * n_, 0.0);
+  b_.assign(3 * n_, 0.0);
+  law_.assign(n_, material.law);
+  mu_c_.assign(n_, material.mu);
+  beta_.assign(n_, material.beta);
+  kappa_.assign(n_, material.kappa);
+  rho_.assign(n_, material.rho);
+  s1_.assign(n_, material.s1);
+  s2_.assign(n_, material.s2);
+  ka_.assign(n_, material.ka);
+  kb_.assign(n_, material.kb);
+  s1a_.assign(n_, material.s1a);
+  s2a_.assign(n_, material.s2a);
+  motion_.assign(n_, -1);
+  Kinv_.assign(9 * n_, 0.0);
+  Kl_.assign(9 * n_, 0.0);
+  kmin_.assign(n_, 0.0);
+  Nl_.assign(9 * n_, 0.0);
+  F_.assign(9 * n_, 0.0);
+  P_.assign(9 * n_, 0.0);
+  G_.assign(kernels::kGStride * n_, 0.0);
+  d_.assign(n_, 0.0);
+  dg_.assign(n_, 0.0);
+  sumv_.assign(n_, 0.0);
+  kdirty_.assign(n_, 1);
+  kbad_.assign(n_, 0);
+  sumva_.assign(n_, 0.0);
+  a_off_.assign(n_ + 1, 0);
+  build_families();
+  for (std::size_t i = 0; i < n_; ++i) update_shape_tensor(i);
+  // Shape-tensor eigenvalue of a complete family on the lattice of spacing dp (volumes dp^3), used to
+  // scale the time step of particles with truncated (stiffer) families.
+  const int r = static_cast<int>(std::ceil(opt_.horizon_factor));
+  double kf = 0.0;
+  for (int a = -r; a <= r; ++a)
+    for (int b = -r; b <= r; ++b)
+      for (int c = -r; c <= r; ++c) {
+        const double l2 = (a * a + b * b + c * c) * opt_.dp * opt_.dp;
+        if (l2 == 0.0 || l2 >= delta_ * delta_ * (1.0 - 1e-10)) continue;
+        kf += influence(opt_.influence, std::sqrt(l2), delta_) * std::pow(opt_.dp, 3) * a * a * opt_.dp * opt_.dp;
+      }
+  kfull_ = kf;
+}
+
+void Model::build_families() {
+  // Families H_P = {x_N : |x_N - x_P| < delta, N != P} (1), built once with a uniform cell list.
+  // Points at exactly delta (to 1e-10 relative) are excluded.
+  CellList cl;
+  cl.build(x_.data(), n_, delta_);
+  const double r2max = delta_ * delta_ * (1.0 - 1e-10);
+  off_.assign(n_ + 1, 0);
+  nbr_.clear();
+  std::vector<std::int32_t> fam;
+  for (std::size_t i = 0; i < n_; ++i) {
+    fam.clear();
+    cl.visit(&x_[3 * i], delta_, [&](std::size_t j) {
+      if (j == i) return;
+      const double e0 = x_[3 * j] - x_[3 * i], e1 = x_[3 * j + 1] - x_[3 * i + 1], e2 = x_[3 * j + 2] - x_[3 * i + 2];
+      if (e0 * e0 + e1 * e1 + e2 * e2 < r2max) fam.push_back(static_cast<std::int32_t>(j));
+    });
+    std::sort(fam.begin(), fam.end());
+    nbr_.insert(nbr_.end(), fam.begin(), fam.end());
+    off_[i + 1] = nbr_.size();
+  }
+  const std::size_t nb = nbr_.size();
+  wv_.resize(nb);
+  ilen_.resize(nb);
+  mu_.assign(nb, 1.0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    double sv = 0.0;
+    for (std::size_t b = off_[i]; b < off_[i + 1]; ++b) {
+      const std::size_t j = static_cast<std::size_t>(nbr_[b]);
+      const double e0 = x_[3 * j] - x_[3 * i], e1 = x_[3 * j + 1] - x_[3 * i + 1], e2 = x_[3 * j + 2] - x_[3 * i + 2];
+      const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
+      ilen_[b] = 1.0 / len;
+      wv_[b] = influence(opt_.influence, len, delta_) * vol_[j];  // w_PN V_N
+      sv += vol_[j];
+    }
+    sumv_[i] = sv;
+  }
+}
+
+void Model::update_shape_tensor(std::size_t i) {
+  // K_P = sum_N w mu (xi x xi) V_N (9); point damage d_P (16).
+  double K[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double* Kl = &Kl_[9 * i];  // sum_N w mu (xi x xi) V_N / |xi| for the consistent stabilisation
+  for (int k = 0; k < 9; ++k) Kl[k] = 0.0;
+  double live = 0.0;
+  std::size_t nlive = 0;
+  for (std::size_t b = off_[i]; b < off_[i + 1]; ++b) {
+    const std::size_t j = static_cast<std::size_t>(nbr_[b]);
+    const double e[3] = {x_[3 * j] - x_[3 * i], x_[3 * j + 1] - x_[3 * i + 1], x_[3 * j + 2] - x_[3 * i + 2]};
+    const double c = wv_[b] * mu_[b];
+    for (int r = 0; r < 3; ++r)
+      for (int s = 0; s < 3; ++s) {
+        K[3 * r + s] += c * e[r] * e[s];
+        Kl[3 * r + s] += c * ilen_[b] * e[r] * e[s];
+      }
+    live += mu_[b] * vol_[j];
+    if (mu_[b] > 0.0) ++nlive;
+  }
+  d_[i] = sumv_[i] > 0.0 ? 1.0 - live / sumv_[i] : 1.0;
+  double* Ki = &Kinv_[9 * i];
+  const double tr = K[0] + K[4] + K[8];
+  const double dK = m3::det(K);
+  // A particle whose live bonds no longer span 3D has no usable K^-1: it carries no stress.
+  if (nlive < 3 || !(tr > 0.0) || dK <= 1e-10 * tr * tr * tr / 27.0) {
+    kbad_[i] = 1;
+    for (int k = 0; k < 9; ++k) Ki[k] = 0.0;
+  } else {
+    kbad_[i] = 0;
+    m3::inverse(K, Ki);
+  }
+  double lam[3], Q[9];
+  m3::sym_eig(K, lam, Q);
+  kmin_[i] = std::min(lam[0], std::min(lam[1], lam[2]));
+  kdirty_[i] = 0;
+}
+
+void Model::set_material(std::size_t i, const MaterialParams& m) {
+  if (i >= n_) throw std::out_of_range("pd::Model::set_material: particle index out of range");
+  law_[i] = m.law;
+  mu_c_[i] = m.mu;
+  beta_[i] = m.beta;
+  kappa_[i] = m.kappa;
+  rho_[i] = m.rho;
+  s1_[i] = m.s1;
+  s2_[i] = m.s2;
+  ka_[i] = m.ka;
+  kb_[i] = m.kb;
+  s1a_[i] = m.s1a;
+  s2a_[i] = m.s2a;
+  forces_stale_ = true;
+}
+void Model::set_material(const MaterialParams& m) {
+  for (std::size_t i = 0; i < n_; ++i) set_material(i, m);
+}
+void Model::set_material(const Shape& region, const MaterialParams& m) {
+  for (std::size_t i = 0; i < n_; ++i)
+    if (region.contains({x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]})) set_material(i, m);
+}
+MaterialParams Model::material(std::size_t i) const {
+  MaterialParams m;
+  m.law = law_[i];
+  m.mu = mu_c_[i];
+  m.beta = beta_[i];
+  m.kappa = kappa_[i];
+  m.rho = rho_[i];
+  m.s1 = s1_[i];
+  m.s2 = s2_[i];
+  m.ka = ka_[i];
+  m.kb = kb_[i];
+  m.s1a = s1a_[i];
+  m.s2a = s2a_[i];
+  return m;
+}
+
+std::size_t Model::set_prescribed(const Shape& region, VelocityLaw law) {
+  std::vector<std::size_t> ids;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (region.contains({x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]})) ids.push_back(i);
+  set_prescribed(ids, std::move(law));
+  return ids.size();
+}
+void Model::set_prescribed(const std::vector<std::size_t>& ids, VelocityLaw law) {
+  if (!law) throw std::invalid_argument("pd::Model::set_prescribed: empty velocity law");
+  const int g = static_cast<int>(motion_laws_.size());
+  motion_laws_.push_back(std::move(law));
+  for (std::size_t i : ids) {
+    if (i >= n_) throw std::out_of_range("pd::Model::set_prescribed: particle index out of range");
+    motion_[i] = g;
+    const Vec3 vv = motion_laws_[g](t_, {x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]});
+    for (int k = 0; k < 3; ++k) v_[3 * i + k] = vv[k];
+  }
+  forces_stale_ = true;
+}
+
+void Model::add_anchors(const std::vector<double>& xa, double volume) {
+  if (xa.size() % 3 != 0) throw std::invalid_argument("pd::Model::add_anchors: xa must hold 3 values per anchor");
+  if (!(volume > 0.0)) throw std::invalid_argument("pd::Model::add_anchors: anchor volume must be > 0");
+  if (!a_nbr_.empty() && std::any_of(a_mu_.begin(), a_mu_.end(), [](double m) { return m < 1.0; }))
+    throw std::logic_error("pd::Model::add_anchors: add all anchors before adhesive bonds are damaged");
+  xa_.insert(xa_.end(), xa.begin(), xa.end());
+  va_.resize(xa_.size() / 3, volume);
+  const std::size_t na = va_.size();
+  // Adhesive families N_P^a = {x_a : |x_a - x_P| < delta} (46), from the reference positions.
+  CellList cl;
+  cl.build(xa_.data(), na, delta_);
+  const double r2max = delta_ * delta_ * (1.0 - 1e-10);
+  a_off_.assign(n_ + 1, 0);
+  a_nbr_.clear();
+  std::vector<std::int32_t> fam;
+  for (std::size_t i = 0; i < n_; ++i) {
+    fam.clear();
+    cl.visit(&x_[3 * i], delta_, [&](std::size_t j) {
+      const double e0 = xa_[3 * j] - x_[3 * i], e1 = xa_[3 * j + 1] - x_[3 * i + 1], e2 = xa_[3 * j + 2] - x_[3 * i + 2];
+      const double r2 = e0 * e0 + e1 * e1 + e2 * e2;
+      if (r2 < r2max && r2 > 0.0) fam.push_back(static_cast<std::int32_t>(j));
+    });
+    std::sort(fam.begin(), fam.end());
+    a_nbr_.insert(a_nbr_.end(), fam.begin(), fam.end());
+    a_off_[i + 1] = a_nbr_.size();
+  }
+  a_wv_.resize(a_nbr_.size());
+  a_ilen_.resize(a_nbr_.size());
+  a_mu_.assign(a_nbr_.size(), 1.0);
+  sumva_.assign(n_, 0.0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b) {
+      const std::size_t j = static_cast<std::size_t>(a_nbr_[b]);
+      const double e0 = xa_[3 * j] - x_[3 * i], e1 = xa_[3 * j + 1] - x_[3 * i + 1], e2 = xa_[3 * j + 2] - x_[3 * i + 2];
+      const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
+      a_ilen_[b] = 1.0 / len;
+      a_wv_[b] = influence(opt_.influence, len, delta_) * va_[j];
+      sumva_[i] += va_[j];
+    }
+  }
+  // Cell list over anchors for the collision search (50), cell size r_c.
+  const double rc = opt_.collision_radius_factor * opt_.dp;
+  CellList cc;
+  cc.build(xa_.data(), na, rc);
+  ac_h_ = cc.h;
+  for (int k = 0; k < 3; ++k) {
+    ac_n_[k] = cc.nc[k];
+    ac_lo_[k] = cc.lo[k];
+  }
+  ac_start_ = std::move(cc.start);
+  ac_idx_ = std::move(cc.idx);
+  forces_stale_ = true;
+}
+
+std::size_t Model::cut_bonds(const std::function<bool(const Vec3&, const Vec3&)>& cut) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec3 p{x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]};
+    for (std::size_t b = off_[i]; b < off_[i + 1]; ++b) {
+      const std::size_t j = static_cast<std::size_t>(nbr_[b]);
+      if (mu_[b] > 0.0 && cut(p, {x_[3 * j], x_[3 * j + 1], x_[3 * j + 2]})) {
+        mu_[b] = 0.0;
+        kdirty_[i] = 1;
+        ++count;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n_; ++i)
+    if (kdirty_[i]) update_shape_tensor(i);
+  forces_stale_ = true;
+  return count;
+}
+
+void Model::set_body_force(const double* b) {
+  if (b)
+    std::copy(b, b + 3 * n_, b_.begin());
+  else
+    std::fill(b_.begin(), b_.end(), 0.0);
+  accel_stale_ = true;
+}
+
+void Model::compute_forces() {
+  // 1. Bond stretch, irreversible damage (14)-(15), deformation sums of (10).
+  kernels::stretch_damage_deformation(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
+                                      y_.data(), s1_.data(), s2_.data(), F_.data(), Nl_.data(), kdirty_.data());
+  // 2. Per particle: K^-1 where damage changed it (9), F (10), P from the law, (17)-(18), A = P K^-1.
+  const double cstab = opt_.stabilise ? 9.0 / (kPi * delta_ * delta_ * delta_ * delta_) : 0.0;
+  const double alpha_den = 1.0 - std::exp(-opt_.degradation_a);
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (kdirty_[i]) update_shape_tensor(i);
+    double* F = &F_[9 * i];
+    double* P = &P_[9 * i];
+    double* G = &G_[kernels::kGStride * i];
+    if (kbad_[i]) {
+      m3::identity(F);
+      for (int k = 0; k < 9; ++k) P[k] = G[k] = 0.0;
+    } else {
+      double N[9];
+      std::copy(F, F + 9, N);
+      m3::mul(N, &Kinv_[9 * i], F);
+      if (m3::det(F) > 1e-3)
+        first_piola(law_[i], F, mu_c_[i], beta_[i], kappa_[i], P);
+      else  // inverted or collapsed family (e.g. a fragment of broken bonds): no stress
+        for (int k = 0; k < 9; ++k) P[k] = 0.0;
+      if (opt_.stress_degradation && d_[i] > 0.0) {
+        const double alpha = (1.0 - std::exp(-opt_.degradation_a * std::pow(d_[i], opt_.degradation_m))) / alpha_den;
+        for (int k = 0; k < 9; ++k) P[k] *= (1.0 - alpha);
+      }
+      if (opt_.stabilise && opt_.stabilisation_form == StabilisationForm::Consistent) {
+        // consistent term: P_eff = P - B, B = c (Nl - F Kl) = sum_N w c (z x xi) / |xi| V_N
+        double FK[9];
+        m3::mul(F, &Kl_[9 * i], FK);
+        const double ci = cstab * kappa_[i];
+        const double* Nl = &Nl_[9 * i];
+        double Pe[9];
+        for (int k = 0; k < 9; ++k) Pe[k] = P[k] - ci * (Nl[k] - FK[k]);
+        m3::mul(Pe, &Kinv_[9 * i], G);
+      } else {
+        m3::mul(P, &Kinv_[9 * i], G);
+      }
+    }
+    const double ci = cstab * kappa_[i];
+    for (int k = 0; k < 9; ++k) G[9 + k] = ci * F[k];
+    G[18] = ci;
+    G[19] = 0.0;
+  }
+  // 3. Pairwise forces (6), (8), (11)-(13).
+  if (opt_.stabilisation_form == StabilisationForm::Consistent)
+    kernels::correspondence_forces<true>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
+                                         y_.data(), G_.data(), motion_.data(), f_.data());
+  else
+    kernels::correspondence_forces<false>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(),
+                                          x_.data(), y_.data(), G_.data(), motion_.data(), f_.data());
+  // 4. Adhesion (46)-(49) with irreversible bilinear damage, surface damage (52). A particle with
+  //    k_a = 0 holds no adhesive bonds (it collides with the anchors instead).
+  const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (a_off_[i + 1] == a_off_[i] || !(ka_[i] > 0.0)) {
+      dg_[i] = 0.0;
+      continue;
+    }
+    double fa[3] = {0, 0, 0}, broken = 0.0;
+    for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b) {
+      const std::size_t j = static_cast<std::size_t>(a_nbr_[b]);
+      const double e[3] = {xa_[3 * j] - y_[3 * i], xa_[3 * j + 1] - y_[3 * i + 1], xa_[3 * j + 2] - y_[3 * i + 2]};
+      const double r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+      const double s = r * a_ilen_[b];  // (48)
+      const double m = std::min(a_mu_[b], kernels::bilinear(s, s1a_[i], s2a_[i]));  // (49), irreversible
+      a_mu_[b] = m;
+      broken += (1.0 - m) * va_[j];
+      if (m > 0.0 && r > 0.0) {
+        // (46): pulls P back toward the anchor when s > 1, e = (x_a - y_P)/|x_a - y_P|.
+        const double c = a_wv_[b] * m * (s - 1.0) * c18 * ka_[i] / r;
+        for (int k = 0; k < 3; ++k) fa[k] += c * e[k];
+      }
+    }
+    // (52): broken anchoring bonds over all bonds (adhesive and internal) of P, by volume.
+    dg_[i] = broken / (sumva_[i] + sumv_[i]);
+    if (motion_[i] < 0)
+      for (int k = 0; k < 3; ++k) f_[3 * i + k] += fa[k];
+  }
+  // 5. Collision with anchors holding no live adhesive bond to P (50), |y_P - x_a| <= r_c.
+  if (!va_.empty()) {
+    const double rc = opt_.collision_radius_factor * opt_.dp;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (motion_[i] >= 0) continue;
+      const double* yi = &y_[3 * i];
+      long c0[3], c1[3];
+      bool empty = false;
+      for (int k = 0; k < 3; ++k) {
+        c0[k] = std::max(0L, static_cast<long>(std::floor((yi[k] - rc - ac_lo_[k]) / ac_h_)));
+        c1[k] = std::min(ac_n_[k] - 1, static_cast<long>(std::floor((yi[k] + rc - ac_lo_[k]) / ac_h_)));
+        if (c0[k] > c1[k]) empty = true;
+      }
+      if (empty) continue;
+      for (long a = c0[0]; a <= c1[0]; ++a)
+        for (long bb = c0[1]; bb <= c1[1]; ++bb)
+          for (long c = c0[2]; c <= c1[2]; ++c) {
+            const std::size_t cell = static_cast<std::size_t>((a * ac_n_[1] + bb) * ac_n_[2] + c);
+            for (std::size_t s = ac_start_[cell]; s < ac_start_[cell + 1]; ++s) {
+              const std::size_t j = static_cast<std::size_t>(ac_idx_[s]);
+              const double e[3] = {yi[0] - xa_[3 * j], yi[1] - xa_[3 * j + 1], yi[2] - xa_[3 * j + 2]};
+              const double r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+              if (r > rc || r <= 0.0) continue;
+              bool bonded = false;
+              if (ka_[i] > 0.0)
+                for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b)
+                  if (static_cast<std::size_t>(a_nbr_[b]) == j && a_mu_[b] > 0.0) {
+                    bonded = true;
+                    break;
+                  }
+              if (bonded) continue;
+              // (50): factor max(1 - r / r_c, 0), repulsive along (y_P - x_a)/|y_P - x_a|.
+              const double c = (1.0 - r / rc) * c18 * kb_[i] * va_[j] / r;
+              for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
+            }
+          }
+    }
+  }
+  forces_stale_ = false;
+  accel_stale_ = true;
+}
+
+void Model::refresh_accelerations() {
+  if (forces_stale_) compute_forces();
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double ir = 1.0 / rho_[i];
+    for (int k = 0; k < 3; ++k) a_[3 * i + k] = (f_[3 * i + k] + b_[3 * i + k]) * ir;
+  }
+  accel_stale_ = false;
+}
+
+double Model::elastic_dt(const std::uint8_t* only) const {
+  // Per particle: stability * dp / c with c^2 = M / rho, M the larger of the small-strain P-wave modulus
+  // kappa + 4G/3 and the current tangent dP_kk/dF_kk (k = 1..3, central differences at F_P; this sees
+  // the stiffening of the Ogden law at large stretch); shortened by sqrt(lambda_min(K_P)/lambda_full)
+  // for truncated families (their K^-1, hence their stiffness, is larger); wall springs (46), (50) as
+  // 0.5 / omega.
+  const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  const double rc = opt_.collision_radius_factor * opt_.dp;
+  double vamax = 0.0;
+  for (double va : va_) vamax = std::max(vamax, va);
+  double dt = 1e300;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (only && !only[i]) continue;
+    const double G = shear_modulus(law_[i], mu_c_[i], beta_[i]);
+    double M = std::fabs(kappa_[i] + 4.0 * G / 3.0);
+    const double* F = &F_[9 * i];
+    if (!kbad_[i] && m3::det(F) > 1e-3) {
+      const double h = 1e-5;
+      for (int k = 0; k < 3; ++k) {
+        double Fp[9], Fm[9], Pp[9], Pm[9];
+        std::copy(F, F + 9, Fp);
+        std::copy(F, F + 9, Fm);
+        Fp[4 * k] += h;
+        Fm[4 * k] -= h;
+        first_piola(law_[i], Fp, mu_c_[i], beta_[i], kappa_[i], Pp);
+        first_piola(law_[i], Fm, mu_c_[i], beta_[i], kappa_[i], Pm);
+        M = std::max(M, std::fabs(Pp[4 * k] - Pm[4 * k]) / (2.0 * h));
+      }
+    }
+    const double c = std::sqrt(M / rho_[i]);
+    const double trunc = kbad_[i] ? 1.0 : std::min(1.0, std::sqrt(std::max(kmin_[i], 0.0) / kfull_));
+    if (c > 0.0 && trunc > 0.0) dt = std::min(dt, opt_.stability * opt_.dp / c * trunc);
+    if (!va_.empty()) {
+      double kw = 4.0 * c18 * kb_[i] * vamax / rc;  // a few anchors in contact
+      if (ka_[i] > 0.0)
+        for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b) kw += c18 * ka_[i] * a_wv_[b] * a_ilen_[b];
+      if (kw > 0.0) dt = std::min(dt, 0.5 * std::sqrt(rho_[i] / kw));
+    }
+  }
+  return dt;
+}
+
+double Model::courant_dt(const std::uint8_t* only) const {
+  double vmax = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (only && !only[i]) continue;
+    const double v2 = v_[3 * i] * v_[3 * i] + v_[3 * i + 1] * v_[3 * i + 1] + v_[3 * i + 2] * v_[3 * i + 2];
+    vmax = std::max(vmax, std::sqrt(v2));
+  }
+  return vmax > 0.0 ? opt_.courant * opt_.dp / vmax : 1e300;
+}
+
+double Model::stable_dt(const std::uint8_t* only) const { return std::min(elastic_dt(only), courant_dt(only)); }
+
+int Model::advance(double dt, const double* b) {
+  if (!(dt > 0.0)) throw std::invalid_argument("pd::Model::advance: dt must be > 0");
+  if (b) set_body_force(b);
+  ensure_forces();  // F at the current positions for the elastic limit
+  const double dt_el = elastic_dt();     // once per call; the Courant limit is checked every sub-step
+  double done = 0.0;
+  int nsub = 0;
+  while (done < dt * (1.0 - 1e-12)) {
+    // Equal sub-steps over what is left, none above the current limit.
+    const double left = dt - done;
+    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, courant_dt()) - 1e-9));
+    const double h = left / std::max(1, m);
+    step(h);
+    done += h;
+    ++nsub;
+  }
+  return nsub;
+}
+
+void Model::step(double dt) {
+  begin_step(dt);
+  end_step(dt);
+}
+
+void Model::begin_step(double dt) {
+  if (forces_stale_ || accel_stale_) refresh_accelerations();
+  const double g1 = 1.0 - 0.5 * opt_.damping * dt;  // 1 - gamma (22)
+  const double tmid = t_ + 0.5 * dt;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (motion_[i] >= 0) {
+      const Vec3 vv = motion_laws_[motion_[i]](tmid, {x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]});
+      for (int k = 0; k < 3; ++k) y_[3 * i + k] += vv[k] * dt;
+    } else {
+      for (int k = 0; k < 3; ++k) y_[3 * i + k] += v_[3 * i + k] * g1 * dt + 0.5 * a_[3 * i + k] * dt * dt;  // (20)
+    }
+  }
+}
+
+void Model::end_step(double dt) {
+  const double g1 = 1.0 - 0.5 * opt_.damping * dt;
+  compute_forces();
+  t_ += dt;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (motion_[i] >= 0) {
+      const Vec3 vv = motion_laws_[motion_[i]](t_, {x_[3 * i], x_[3 * i + 1], x_[3 * i + 2]});
+      for (int k = 0; k < 3; ++k) {
+        v_[3 * i + k] = vv[k];
+        a_[3 * i + k] = 0.0;
+      }
+      continue;
+    }
+    const double ir = 1.0 / rho_[i];
+    for (int k = 0; k < 3; ++k) {
+      const double an = (f_[3 * i + k] + b_[3 * i + k]) * ir;
+      v_[3 * i + k] = g1 * g1 * v_[3 * i + k] + 0.5 * dt * g1 * (a_[3 * i + k] + an);  // (21)
+      a_[3 * i + k] = an;
+    }
+  }
+  accel_stale_ = false;
+}
+
+std::size_t Model::num_wall_particles() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < n_; ++i) n += (a_off_[i + 1] > a_off_[i] && ka_[i] > 0.0) ? 1 : 0;
+  return n;
+}
+
+double Model::wall_fraction(std::size_t i) const {
+  if (a_off_[i + 1] == a_off_[i] || !(ka_[i] > 0.0)) return 0.0;
+  return sumva_[i] / (sumva_[i] + sumv_[i]);
+}
+
+double Model::clot_surface_damage() const {
+  // (52) with the factor 2 replaced by the exact normalisation: sum_P d_G(x_P) / sum_P f_P over the wall
+  // set B_cb (particles holding adhesive bonds at t = 0, k_a > 0), f_P = sum V^a / (sum V^a + sum V) the
+  // value d_G(x_P) reaches once all its adhesive bonds are broken. The paper's 2 / N_bc assumes f_P = 1/2.
+  double s = 0.0, f = 0.0;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (a_off_[i + 1] > a_off_[i] && ka_[i] > 0.0) {
+      s += dg_[i];
+      f += sumva_[i] / (sumva_[i] + sumv_[i]);
+    }
+  return f > 0.0 ? s / f : 0.0;
+}
+
+double Model::clot_surface_damage_paper() const {
+  // (52) literally: d_G = (2 / N_bc) sum over B_cb of d_G(x_P).
+  double s = 0.0;
+  std::size_t nbc = 0;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (a_off_[i + 1] > a_off_[i] && ka_[i] > 0.0) {
+      s += dg_[i];
+      ++nbc;
+    }
+  return nbc ? 2.0 * s / static_cast<double>(nbc) : 0.0;
+}
+
+double Model::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double v2 = v_[3 * i] * v_[3 * i] + v_[3 * i + 1] * v_[3 * i + 1] + v_[3 * i + 2] * v_[3 * i + 2];
+    e += 0.5 * rho_[i] * vol_[i] * v2;
+  }
+  return e;
+}
+
+double Model::strain_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!kbad_[i] && m3::det(&F_[9 * i]) > 1e-3) e += strain_energy_density(law_[i], &F_[9 * i], mu_c_[i], beta_[i], kappa_[i]) * vol_[i];
+  return e;
+}
+
+double Model::stabilisation_energy() const {
+  if (!opt_.stabilise) return 0.0;
+  const double cstab = 9.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  double e = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double* F = &F_[9 * i];
+    double ei = 0.0;
+    for (std::size_t b = off_[i]; b < off_[i + 1]; ++b) {
+      const std::size_t j = static_cast<std::size_t>(nbr_[b]);
+      double z2 = 0.0;
+      for (int r = 0; r < 3; ++r) {
+        double z = y_[3 * j + r] - y_[3 * i + r];
+        for (int s = 0; s < 3; ++s) z -= F[3 * r + s] * (x_[3 * j + s] - x_[3 * i + s]);
+        z2 += z * z;
+      }
+      ei += 0.5 * wv_[b] * mu_[b] * z2 * ilen_[b];
+    }
+    e += cstab * kappa_[i] * ei * vol_[i];
+  }
+  return e;
+}
+
+std::size_t Model::memory_bytes() const {
+  auto vb = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
+                  vb(kappa_) + vb(rho_) + vb(s1_) + vb(s2_) + vb(ka_) + vb(kb_) + vb(s1a_) + vb(s2a_) + vb(motion_);
+  s += vb(Kinv_) + vb(kmin_) + vb(Kl_) + vb(Nl_) + vb(F_) + vb(P_) + vb(G_) + vb(d_) + vb(dg_) + vb(sumv_) + vb(kdirty_) + vb(kbad_);
+  s += vb(off_) + vb(nbr_) + vb(wv_) + vb(ilen_) + vb(mu_);
+  s += vb(xa_) + vb(va_) + vb(a_off_) + vb(a_nbr_) + vb(a_wv_) + vb(a_ilen_) + vb(a_mu_) + vb(sumva_) + vb(ac_start_) +
+       vb(ac_idx_);
+  return s;
+}
+
+}  // namespace tfsi::pd
