@@ -4,6 +4,7 @@
 #include "rigid_cloud.hpp"
 #include "tfsi/coupling/protocol.hpp"
 #include "tfsi/output/particle_writer.hpp"
+#include "tfsi/pd_mpi/distributed_model.hpp"
 
 #include <unistd.h>
 
@@ -77,6 +78,9 @@ class EngineRun {
                                  " at step " + std::to_string(step) + ", t = " + std::to_string(t) + " s");
       // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
+      last_subcycles_ = advance_pd(t, dt);  // uses up_ from hydrodynamic_forces at time t
+      refresh_solid();
+      check_finite(step + 1, t + dt);
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
       send_solid(regroup_here);
       ++step;
@@ -135,18 +139,131 @@ class EngineRun {
   }
 
   void make_particles() {
-    const RigidCloud global = make_rigid_cloud(cfg_.bodies, cfg_.particles.spacing);
-    if (global.size() == 0)
+    const RigidCloud all = make_rigid_cloud(cfg_.bodies, cfg_.particles.spacing);
+    if (all.size() == 0)
       cpl::abort_job(side, "the bodies of " + cfg_.source_file + " hold no particle at spacing " +
                                std::to_string(cfg_.particles.spacing) + " m (shapes smaller than d_p?)",
                      2);
-    n_particles_global_ = global.size();
-    cloud_ = partition_slabs(global, rank_, size_);
+    n_particles_global_ = all.size();
+    // Static and prescribed particles: slabs of equal count. Deformable ones: one distributed PD model.
+    RigidCloud rigid;
+    rigid.spacing = all.spacing;
+    std::vector<double> x_def;
+    for (std::size_t p = 0; p < all.size(); ++p) {
+      const bool deformable = cfg_.bodies[all.body[p]].kind == config::BodyKind::Deformable;
+      if (deformable) {
+        x_def.insert(x_def.end(), all.x0.begin() + 3 * p, all.x0.begin() + 3 * p + 3);
+        def_body_.push_back(all.body[p]);
+        def_id_.push_back(all.id[p]);
+        continue;
+      }
+      rigid.id.push_back(all.id[p]);
+      rigid.body.push_back(all.body[p]);
+      rigid.x0.insert(rigid.x0.end(), all.x0.begin() + 3 * p, all.x0.begin() + 3 * p + 3);
+    }
+    rigid.x = rigid.x0;
+    rigid.v.assign(rigid.x0.size(), 0.0);
+    cloud_ = partition_slabs(rigid, rank_, size_);
     set_prescribed_velocity(cloud_, cfg_.bodies, hello_.start_time);
+    if (!x_def.empty()) {
+      pd::Options opt;
+      opt.dp = cfg_.particles.spacing;
+      opt.horizon_factor = cfg_.particles.horizon_ratio;
+      opt.damping = cfg_.pd.damping;
+      opt.courant = cfg_.pd.courant;
+      pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(def_body_[0]));
+      pd::Model& m = pd_->local();
+      for (std::size_t i = 0; i < m.size(); ++i)
+        m.set_material(i, material_of(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])]));
+    }
+    refresh_solid();
     if (rank_ == 0)
-      std::printf("[tfsi engine] %zu particles of %g m in %zu bod%s (static/prescribed: no PD solve)\n",
+      std::printf("[tfsi engine] %zu particles of %g m in %zu bod%s: %zu static/prescribed (no PD), %zu deformable "
+                  "(NOSB-PD, horizon %g d_p)\n",
                   n_particles_global_, cfg_.particles.spacing, cfg_.bodies.size(),
-                  cfg_.bodies.size() == 1 ? "y" : "ies");
+                  cfg_.bodies.size() == 1 ? "y" : "ies", rigid.size(), x_def.size() / 3,
+                  cfg_.particles.horizon_ratio);
+  }
+
+  // Run-time guards: a non-finite particle position or velocity, or a particle faster than pd.max_speed,
+  // ends the job, naming the particle; the particle output written so far stays readable.
+  void check_finite(long step, double t) const {
+    const double vmax2 = cfg_.pd.max_speed * cfg_.pd.max_speed;
+    for (std::size_t p = 0; p < solid_.size(); ++p) {
+      const double* v = &solid_.v[3 * p];
+      const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+      if (std::isfinite(v2) && v2 > vmax2) {
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "particle %lld (body '%s') moves at %.3g m/s > pd.max_speed = %g m/s at step %ld, t = %.9g s: "
+                      "the PD sub-cycling or the coupling is unstable (see docs/architecture.md, 'Current limits')",
+                      static_cast<long long>(solid_.id[p]), cfg_.bodies[solid_.body[p]].name.c_str(), std::sqrt(v2),
+                      cfg_.pd.max_speed, step, t);
+        cpl::abort_job(side, buf, 6);
+      }
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(solid_.x[3 * p + k]) || !std::isfinite(solid_.v[3 * p + k])) {
+          char buf[512];
+          std::snprintf(buf, sizeof buf,
+                        "non-finite %s of particle %lld (body '%s') at step %ld, t = %.9g s: the PD sub-cycling or "
+                        "the coupling is unstable (see docs/architecture.md, 'Current limits')",
+                        std::isfinite(solid_.x[3 * p + k]) ? "velocity" : "position",
+                        static_cast<long long>(solid_.id[p]), cfg_.bodies[solid_.body[p]].name.c_str(), step, t);
+          cpl::abort_job(side, buf, 6);
+        }
+    }
+  }
+
+  pd::MaterialParams material_of(int body) const {
+    const config::MaterialSpec& s = cfg_.bodies[static_cast<std::size_t>(body)].material;
+    pd::MaterialParams m;
+    m.law = s.law == config::MaterialLaw::NeoHookean          ? pd::Law::NeoHookean
+            : s.law == config::MaterialLaw::StVenantKirchhoff ? pd::Law::StVenantKirchhoff
+                                                              : pd::Law::Ogden;
+    m.mu = s.mu;
+    m.beta = s.beta;
+    m.kappa = s.kappa;
+    m.rho = s.rho;
+    if (s.damage_onset) m.s1 = *s.damage_onset;
+    if (s.damage_break) m.s2 = *s.damage_break;
+    return m;
+  }
+
+  // solid_: every particle this rank owns (its static/prescribed slab, then its owned PD particles), the
+  // one view the transfer, the diagnostics and the output read.
+  void refresh_solid() {
+    solid_ = cloud_;
+    damage_.assign(cloud_.size(), 0.0);
+    if (!pd_) return;
+    const pd::Model& m = pd_->local();
+    const auto& owned = pd_->owned();
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (!owned[i]) continue;
+      const std::size_t g = static_cast<std::size_t>(pd_->global_ids()[i]);
+      solid_.id.push_back(def_id_[g]);
+      solid_.body.push_back(def_body_[g]);
+      solid_.x0.insert(solid_.x0.end(), m.reference_positions() + 3 * i, m.reference_positions() + 3 * i + 3);
+      solid_.x.insert(solid_.x.end(), m.positions() + 3 * i, m.positions() + 3 * i + 3);
+      solid_.v.insert(solid_.v.end(), m.velocities() + 3 * i, m.velocities() + 3 * i + 3);
+      damage_.push_back(m.damage()[i]);
+    }
+  }
+
+  // Advance the deformable bodies from t to t + dt under the fluid force (32), b = rho_f (u_f - v)/dt
+  // per unit volume with u_f = I_f->s[u_f] at the particles, times the ramp.
+  int advance_pd(double t, double dt) {
+    if (!pd_) return 0;
+    pd::Model& m = pd_->local();
+    std::vector<double> b(3 * m.size(), 0.0);
+    const double scale = dt > 0 ? cfg_.forcing.ramp.factor(t) * cfg_.fluid.rho / dt : 0.0;
+    const auto& owned = pd_->owned();
+    std::size_t k = cloud_.size();  // PD particles follow the rigid ones in solid_ and up_
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (!owned[i]) continue;
+      for (int a = 0; a < 3; ++a) b[3 * i + a] = scale * (up_[3 * k + a] - m.velocities()[3 * i + a]);
+      ++k;
+    }
+    return pd_->advance(dt, b.data());
   }
 
   void open_output() {
@@ -168,7 +285,7 @@ class EngineRun {
 
   // Has every body stayed inside the box announced for it at the last regroup?
   bool inside_announced() const {
-    const std::vector<Box> now = body_boxes(cloud_, 0.0, cfg_.bodies.size());
+    const std::vector<Box> now = body_boxes(solid_, 0.0, cfg_.bodies.size());
     for (std::size_t b = 0; b < now.size(); ++b)
       if (!announced_[b].contains(now[b])) return false;
     return true;
@@ -177,7 +294,7 @@ class EngineRun {
   void regroup() {
     // One active box per body held by this rank (particle cuboids grown by the margin): cells between
     // bodies, or inside a hollow body, are not exchanged.
-    announced_ = body_boxes(cloud_, cfg_.coupling.active_margin, cfg_.bodies.size());
+    announced_ = body_boxes(solid_, cfg_.coupling.active_margin, cfg_.bodies.size());
     std::vector<double> msg{0.0};
     for (const Box& b : announced_) {
       if (!b.valid) continue;
@@ -253,7 +370,7 @@ class EngineRun {
   void send_solid(int regroup) {
     // B' (40) then B (37) through this rank's pMesh: partial sums per received cell.
     std::vector<std::vector<double>> sums;
-    transfer_.solid_partial_sums(cloud_.x.data(), cloud_.v.data(), cloud_.size(), sums);
+    transfer_.solid_partial_sums(solid_.x.data(), solid_.v.data(), solid_.size(), sums);
     std::vector<std::vector<double>> out(n_fluid_);
     for (int f = 0; f < n_fluid_; ++f) {
       cpl::StepHeader h;
@@ -284,19 +401,20 @@ class EngineRun {
 
   Forces hydrodynamic_forces(double dt) {
     Forces out(cfg_.bodies.size());
-    const std::size_t n = cloud_.size();
+    const std::size_t n = solid_.size();
     std::vector<const double*> u(n_fluid_);
     for (int f = 0; f < n_fluid_; ++f) u[f] = velocity_msg_[f].data() + cpl::header_size;
-    std::vector<double> up(3 * n);
-    transfer_.fluid_to_particles(u, cloud_.x.data(), n, up.data());  // I_f->s = F' o F (41)
+    std::vector<double>& up = up_;
+    up.assign(3 * n, 0.0);
+    transfer_.fluid_to_particles(u, solid_.x.data(), n, up.data());  // I_f->s = F' o F (41)
     const double vp = std::pow(cfg_.particles.spacing, 3);
     const double scale = dt > 0 ? cfg_.fluid.rho / dt * vp : 0.0;
     std::vector<double> local(out.body.size() + 1, 0.0);
     for (std::size_t p = 0; p < n; ++p)
       for (int k = 0; k < 3; ++k) {
-        const double fk = scale * (up[3 * p + k] - cloud_.v[3 * p + k]);  // (32) times V_p
-        local[3 * static_cast<std::size_t>(cloud_.body[p]) + k] += fk;
-        local.back() += cloud_.v[3 * p + k] * fk;
+        const double fk = scale * (up[3 * p + k] - solid_.v[3 * p + k]);  // (32) times V_p
+        local[3 * static_cast<std::size_t>(solid_.body[p]) + k] += fk;
+        local.back() += solid_.v[3 * p + k] * fk;
       }
     std::vector<double> global(local.size());
     MPI_Allreduce(local.data(), global.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, app_);
@@ -342,16 +460,16 @@ class EngineRun {
                                            : t >= next_output_ - 1e-9 * std::max(1.0, std::fabs(t));
     if (!(due || final_output || step == 0)) return;
     if (final_output && last_output_time_ == t && writer_->outputs_written() > 0) return;
-    std::vector<double> disp(cloud_.x.size()), damage(cloud_.size(), 0.0);
-    for (std::size_t k = 0; k < disp.size(); ++k) disp[k] = cloud_.x[k] - cloud_.x0[k];
-    std::vector<double> body(cloud_.body.begin(), cloud_.body.end());
+    std::vector<double> disp(solid_.x.size());
+    for (std::size_t k = 0; k < disp.size(); ++k) disp[k] = solid_.x[k] - solid_.x0[k];
+    std::vector<double> body(solid_.body.begin(), solid_.body.end());
     output::ParticleView view;
-    view.count = cloud_.size();
-    view.id = cloud_.id.data();
-    view.position = cloud_.x.data();
-    view.velocity = cloud_.v.data();
+    view.count = solid_.size();
+    view.id = solid_.id.data();
+    view.position = solid_.x.data();
+    view.velocity = solid_.v.data();
     view.displacement = disp.data();
-    view.damage = damage.data();
+    view.damage = damage_.data();
     view.extra.push_back({"body", body.data(), 1});
     writer_->write(t, step, view);
     last_output_time_ = t;
@@ -382,7 +500,14 @@ class EngineRun {
   int rank_ = 0, size_ = 1, n_fluid_ = 0;
   cpl::FluidHello hello_;
   double output_interval_ = -1, next_output_ = 0, last_output_time_ = -1;
-  RigidCloud cloud_;
+  RigidCloud cloud_;                                   // this rank's static and prescribed particles
+  std::unique_ptr<pd_mpi::DistributedModel> pd_;        // the deformable particles (all ranks), or none
+  std::vector<int> def_body_;                           // per global PD particle: its body
+  std::vector<std::int64_t> def_id_;                    // per global PD particle: its output id
+  RigidCloud solid_;                                    // every particle this rank owns (see refresh_solid)
+  std::vector<double> damage_;                          // point damage (16) of solid_, 0 for rigid particles
+  std::vector<double> up_;                              // I_f->s[u_f] at solid_ (3 per particle)
+  int last_subcycles_ = 0;
   std::size_t n_particles_global_ = 0;
   std::vector<Box> announced_;
   std::vector<FluidCells> cells_;

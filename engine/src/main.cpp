@@ -53,8 +53,10 @@ int info(const std::string& path) {
   std::printf("  %-16s %-11s %10s  %s\n", "body", "kind", "particles", "work per step");
   for (std::size_t b = 0; b < cfg.bodies.size(); ++b)
     std::printf("  %-16s %-11s %10zu  %s\n", cfg.bodies[b].name.c_str(), tfsi::config::to_string(cfg.bodies[b].kind).c_str(),
-                per_body[b], cfg.bodies[b].kind == tfsi::config::BodyKind::Static ? "transfer only (no PD, no motion)"
-                                                                                  : "transfer + prescribed motion (no PD)");
+                per_body[b],
+                cfg.bodies[b].kind == tfsi::config::BodyKind::Static       ? "transfer only (no PD, no motion)"
+                : cfg.bodies[b].kind == tfsi::config::BodyKind::Prescribed ? "transfer + prescribed motion (no PD)"
+                                                                           : "transfer + NOSB-PD (sub-cycled)");
   // Memory: positions, reference positions, velocities (9 doubles), id and body (12 bytes) per particle.
   const double mib = cloud.size() * (9 * 8 + 12) / 1048576.0;
   std::printf("  total %zu particles, about %.2f MiB of particle data; cells exchanged: those within %g m of a "

@@ -174,12 +174,29 @@ TEST_CASE("error positions point at the offending text", "[config]") {
     CHECK(e.key == "(syntax)");
     CHECK(e.line >= 2);
   }
-  SECTION("deformable bodies are rejected with the allowed kinds") {
+  SECTION("an unknown body kind is rejected with the allowed kinds") {
     std::string text = kMinimal;
-    text.replace(text.find("kind: static"), 12, "kind: deformable");
+    text.replace(text.find("kind: static"), 12, "kind: elastic");
     const ConfigError e = error_of(text);
     CHECK(e.key == "bodies[0].kind");
-    CHECK(e.allowed == "static, prescribed");
+    CHECK(e.allowed == "static, prescribed, deformable");
+  }
+  SECTION("a deformable body needs its material; a static one may not have one") {
+    std::string text = kMinimal;
+    text.replace(text.find("kind: static"), 12, "kind: deformable");
+    CHECK(error_of(text).key == "bodies[0].material");
+    const RunConfig c = parse_run_config(
+        text.replace(text.find("kind: deformable"), 16,
+                     "kind: deformable, material: {mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, "
+                     "damage_onset: 1.5, damage_break: 2}"),
+        "/tmp/t.yaml");
+    REQUIRE(c.bodies[0].kind == BodyKind::Deformable);
+    CHECK(c.bodies[0].material.beta == 7);
+    CHECK(*c.bodies[0].material.damage_break == 2);
+    // The resolved YAML loads back to the same material.
+    const RunConfig again = parse_run_config(resolved_yaml(c).substr(0, resolved_yaml(c).find("derived:")), "/tmp/t.yaml");
+    CHECK(again.bodies[0].material.kappa == 1.0e4);
+    CHECK(*again.bodies[0].material.damage_onset == 1.5);
   }
 }
 

@@ -8,7 +8,8 @@ Each scenario launches the real job through build/bin/tfsi and checks what cross
   compare    the fluid velocity after runs with M = 1 and M = 2 engine ranks agrees to solver tolerance.
   fail       an engine that throws mid-run ends the whole job promptly, non-zero, with the reason.
   kill       kill -9 of one engine rank ends the whole job within 10 s, non-zero.
-  badconfig  an invalid config is refused with status 2 before anything is written.
+  badconfig  an invalid config is refused with status 2 before anything is written;
+  deformable a deformable (NOSB-PD) body gives the same particles and fluid with M = 1 and M = 2.
 """
 import argparse
 import json
@@ -123,6 +124,35 @@ def scenario_compare(work, a, b, nf):
     check(diff < 1e-8, f"the fluid velocity does not depend on the engine rank count (rel. diff {diff:.3g} < 1e-8)")
 
 
+def scenario_deformable(tfsi, work):
+    """A deformable (NOSB-PD) block in the cavity flow with M = 1 and M = 2 engine ranks: both runs end
+    cleanly and give the same particle states and the same fluid velocity (distribution independence of
+    the two-way coupling: DistributedModel ghosts, pMesh partial sums)."""
+    config = os.path.join(REPO, "configs", "skeleton", "deformable.yaml")
+    states = {}
+    for nm in (1, 2):
+        out = os.path.join(work, f"deformable_m{nm}")
+        p, wall = launch(tfsi, out, 2, nm, config=config)
+        print(f"deformable N=2 M={nm}: status {p.returncode}, {wall:.1f} s")
+        check(p.returncode == 0, f"deformable M={nm}: the job exits 0 ({p.stderr.strip()[-300:]})")
+        if p.returncode != 0:
+            return
+        with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
+            last = f["steps"][sorted(f["steps"].keys())[-1]]
+            order = np.argsort(last["id"][:])
+            states[nm] = (last["position"][:][order], last["velocity"][:][order], final_velocity(out, 2))
+    (x1, v1, u1), (x2, v2, u2) = states[1], states[2]
+    dx = np.abs(x1 - x2).max()
+    dv = np.abs(v1 - v2).max() / max(np.abs(v1).max(), 1e-300)
+    du = np.abs(u1 - u2).max() / np.abs(u1).max()
+    moved = np.abs(v1).max()
+    print(f"deformable: M=1 vs M=2: max |dx| = {dx:.3g} m, rel. |dv| = {dv:.3g}, rel. |dU| = {du:.3g}; max |v| = {moved:.3g}")
+    check(np.isfinite(x1).all() and moved > 0, "the deformable body moves and stays finite")
+    check(dx < 1e-12, f"particle positions do not depend on the engine rank count ({dx:.3g} m)")
+    check(dv < 1e-6, f"particle velocities do not depend on the engine rank count (rel. {dv:.3g})")
+    check(du < 1e-8, f"the fluid velocity does not depend on the engine rank count (rel. {du:.3g})")
+
+
 def scenario_fail(tfsi, work, who):
     out = os.path.join(work, "fail_" + who)
     var = {"engine": "TFSI_FAULT_ENGINE_STEP", "fluid": "TFSI_FAULT_FLUID_STEP"}[who]
@@ -202,7 +232,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig"])
+    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
     ap.add_argument("-n", type=int, default=2)
@@ -216,6 +246,8 @@ def main():
         r2 = scenario_run(a.tfsi, os.path.join(a.work, "m2"), a.n, 2)
         if not failures:
             scenario_compare(a.work, r1, r2, a.n)
+    elif a.scenario == "deformable":
+        scenario_deformable(a.tfsi, a.work)
     elif a.scenario == "fail":
         scenario_fail(a.tfsi, a.work, a.side)
     elif a.scenario == "kill":

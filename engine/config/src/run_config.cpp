@@ -60,8 +60,22 @@ std::string to_string(BodyKind k) {
   switch (k) {
     case BodyKind::Static: return "static";
     case BodyKind::Prescribed: return "prescribed";
+    case BodyKind::Deformable: return "deformable";
   }
   return "?";
+}
+std::string to_string(MaterialLaw l) {
+  switch (l) {
+    case MaterialLaw::Ogden: return "ogden";
+    case MaterialLaw::NeoHookean: return "neo_hookean";
+    case MaterialLaw::StVenantKirchhoff: return "st_venant_kirchhoff";
+  }
+  return "?";
+}
+double RampSpec::factor(double t) const {
+  if (t < start) return 0.0;
+  if (duration <= 0 || t >= start + duration) return 1.0;
+  return 0.5 * (1.0 - std::cos(M_PI * (t - start) / duration));
 }
 std::string to_string(ShapeType t) {
   switch (t) {
@@ -146,6 +160,12 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   if (sh["width"]) s.width = sh["width"].as<double>();
   if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
 
+  c.forcing.ramp.start = r["forcing"]["ramp"]["start"].as<double>();
+  c.forcing.ramp.duration = r["forcing"]["ramp"]["duration"].as<double>();
+  c.pd.damping = r["pd"]["damping"].as<double>();
+  c.pd.courant = r["pd"]["courant"].as<double>();
+  c.pd.max_speed = r["pd"]["max_speed"].as<double>();
+
   const YAML::Node dg = r["diagnostics"];
   if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
   if (dg["reference_area"]) c.diagnostics.reference_area = dg["reference_area"].as<double>();
@@ -159,7 +179,19 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   for (const auto& b : r["bodies"]) {
     BodySpec body;
     body.name = b["name"].as<std::string>();
-    body.kind = b["kind"].as<std::string>() == "prescribed" ? BodyKind::Prescribed : BodyKind::Static;
+    const std::string kind = b["kind"].as<std::string>();
+    body.kind = kind == "prescribed" ? BodyKind::Prescribed : kind == "deformable" ? BodyKind::Deformable : BodyKind::Static;
+    if (const YAML::Node m = b["material"]) {
+      const std::string law = m["law"].as<std::string>();
+      body.material.law = law == "neo_hookean" ? MaterialLaw::NeoHookean
+                          : law == "st_venant_kirchhoff" ? MaterialLaw::StVenantKirchhoff : MaterialLaw::Ogden;
+      body.material.mu = m["mu"].as<double>();
+      if (m["beta"]) body.material.beta = m["beta"].as<double>();
+      body.material.kappa = m["kappa"].as<double>();
+      body.material.rho = m["rho"].as<double>();
+      if (m["damage_onset"]) body.material.damage_onset = m["damage_onset"].as<double>();
+      if (m["damage_break"]) body.material.damage_break = m["damage_break"].as<double>();
+    }
     body.shape = build_shape(b["shape"]);
     if (const YAML::Node m = b["motion"]) {
       body.motion.velocity = vec(m["velocity"]);
@@ -277,7 +309,17 @@ std::string resolved_yaml(const RunConfig& c) {
     emit_num(e, "width", s.width);
     emit_num(e, "threshold", s.threshold);
   }
+  e << YAML::EndMap;
+  e << YAML::Key << "ramp" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "start", c.forcing.ramp.start);
+  emit_num(e, "duration", c.forcing.ramp.duration);
   e << YAML::EndMap << YAML::EndMap;
+
+  e << YAML::Key << "pd" << YAML::Value << YAML::BeginMap;
+  emit_num(e, "damping", c.pd.damping);
+  emit_num(e, "courant", c.pd.courant);
+  emit_num(e, "max_speed", c.pd.max_speed);
+  e << YAML::EndMap;
 
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
   for (const auto& b : c.bodies) {
@@ -292,6 +334,18 @@ std::string resolved_yaml(const RunConfig& c) {
       emit_vec(e, "amplitude", b.motion.amplitude);
       emit_num(e, "frequency", b.motion.frequency);
       emit_num(e, "phase", b.motion.phase);
+      e << YAML::EndMap;
+    }
+    if (b.kind == BodyKind::Deformable) {
+      const MaterialSpec& m = b.material;
+      e << YAML::Key << "material" << YAML::Value << YAML::BeginMap;
+      e << YAML::Key << "law" << YAML::Value << to_string(m.law);
+      emit_num(e, "mu", m.mu);
+      if (m.law == MaterialLaw::Ogden) emit_num(e, "beta", m.beta);
+      emit_num(e, "kappa", m.kappa);
+      emit_num(e, "rho", m.rho);
+      if (m.damage_onset) emit_num(e, "damage_onset", *m.damage_onset);
+      if (m.damage_break) emit_num(e, "damage_break", *m.damage_break);
       e << YAML::EndMap;
     }
     e << YAML::EndMap;

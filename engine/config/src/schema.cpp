@@ -41,6 +41,10 @@ std::vector<Entry> declare() {
   add(key("", "fluid", VT::Map).required().doc_("Fluid properties."));
   add(key("", "particles", VT::Map).required().doc_("Peridynamic particle discretisation."));
   add(key("", "forcing", VT::Map).def("{}").doc_("Direct-forcing immersed-boundary options."));
+  add(key("", "pd", VT::Map).def("{}").doc_("Peridynamics solver options (deformable bodies only)."));
+  add(key("pd", "damping", VT::Number).def("0").ge(0).in("1/s").doc_("Damping theta of the damped velocity Verlet (19)-(22): gamma = theta dt / 2."));
+  add(key("pd", "courant", VT::Number).def("0.01").gt(0).le(1).doc_("Limit of the particle Courant number max|v| dt / d_p for the PD sub-cycles."));
+  add(key("pd", "max_speed", VT::Number).def("100").gt(0).in("m/s").doc_("Run-time guard: a particle faster than this ends the run with a message naming it (an unstable coupling or sub-cycling)."));
   add(key("", "diagnostics", VT::Map).def("{}").doc_("Force diagnostics written every step (forces, power, Cd and Cl of eq. 43)."));
   add(key("", "bodies", VT::MapList).required().at_least(1).doc_("The immersed bodies (non-empty list)."));
 
@@ -57,6 +61,9 @@ std::vector<Entry> declare() {
   add(key("particles", "spacing", VT::Number).required().gt(0).in("m").doc_("Particle spacing d_p (particles are cubes of this edge)."));
   add(key("particles", "horizon_ratio", VT::Number).def("3").ge(1.5).le(6).doc_("Horizon over spacing, delta / d_p (family radius, eq. 1)."));
 
+  add(key("forcing", "ramp", VT::Map).def("{}").doc_("Ramp of the fluid force on deformable bodies: 0 before start, 0.5 (1 - cos(pi (t - start) / duration)) over duration, 1 after."));
+  add(key("forcing.ramp", "start", VT::Number).def("0").ge(0).in("s").doc_("t_s: the fluid force is off before this time."));
+  add(key("forcing.ramp", "duration", VT::Number).def("0").ge(0).in("s").doc_("Length of the raised-cosine ramp (0: a step at start)."));
   add(key("forcing", "sharpening", VT::Map).def("{}").doc_("Interface sharpening g(alpha_s), eq. (58)."));
   add(key("forcing.sharpening", "type", VT::String).def("power").one_of({"power", "tanh", "none"}).doc_("power: g = alpha^m; tanh: hyperbolic-tangent form of eq. (58); none: g = alpha."));
   add(key("forcing.sharpening", "exponent", VT::Number).def("1.2").ge(1).le(10).only_when("type", {"power"}).doc_("Exponent m of g = alpha^m (eq. 58 requires m >= 1; the paper uses m = 1.2)."));
@@ -69,9 +76,18 @@ std::vector<Entry> declare() {
   add(key("diagnostics", "lift_direction", VT::Vector3).def("[0, 1, 0]").doc_("Direction of the lift (normalised; nonzero)."));
 
   add(key("bodies[]", "name", VT::String).required().matches(kNamePattern).doc_("Unique body name."));
-  add(key("bodies[]", "kind", VT::String).required().one_of({"static", "prescribed"}).reserve("deformable", "deformable bodies are not supported yet (they come with a later schema addition)").doc_("static: fixed in place; prescribed: rigid with the velocity law of motion."));
+  add(key("bodies[]", "kind", VT::String).required().one_of({"static", "prescribed", "deformable"}).doc_("static: fixed in place (no PD); prescribed: rigid with the velocity law of motion (no PD); deformable: NOSB peridynamics under the fluid force (32)."));
+  add(key("bodies[]", "material", VT::Map).required().only_when("kind", {"deformable"}).doc_("Constitutive law and damage of a deformable body."));
   add(key("bodies[]", "shape", VT::Shape).required().doc_("The body's geometry (see Shapes)."));
   add(key("bodies[]", "motion", VT::Map).def("{}").only_when("kind", {"prescribed"}).doc_("Velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase)."));
+
+  add(key("bodies[].material", "law", VT::String).def("ogden").one_of({"ogden", "neo_hookean", "st_venant_kirchhoff"}).doc_("ogden: first-order Ogden (45); neo_hookean: compressible neo-Hookean; st_venant_kirchhoff."));
+  add(key("bodies[].material", "mu", VT::Number).required().gt(0).in("Pa").doc_("Ogden mu_c of (45) (small-strain shear modulus mu_c beta_c / 2); shear modulus for the other laws."));
+  add(key("bodies[].material", "beta", VT::Number).def("2").gt(0).le(50).only_when("law", {"ogden"}).doc_("Ogden exponent beta_c of (45)."));
+  add(key("bodies[].material", "kappa", VT::Number).required().gt(0).in("Pa").doc_("Bulk modulus kappa_c; also sets the stabilisation stiffness (12)."));
+  add(key("bodies[].material", "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Solid density rho_s of (6)."));
+  add(key("bodies[].material", "damage_onset", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s1 at which damage starts (14); give with damage_break."));
+  add(key("bodies[].material", "damage_break", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s2 at which a bond breaks (14); > damage_onset."));
 
   add(key("bodies[].motion", "velocity", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Constant part of the velocity."));
   add(key("bodies[].motion", "amplitude", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Amplitude of the oscillating part."));
@@ -112,6 +128,15 @@ std::vector<Rule> declare_rules() {
                  if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) {
                    fail_at(in["axis"], path + ".axis", "axis must be nonzero (its length is the cylinder length)");
                  }
+               }});
+  r.push_back({"bodies[].material", "damage_onset and damage_break come together, onset < break.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 const bool a = bool(res["damage_onset"]), b = bool(res["damage_break"]);
+                 if (a != b)
+                   fail_at(in[a ? "damage_onset" : "damage_break"], path + (a ? ".damage_onset" : ".damage_break"),
+                           "damage_onset and damage_break must be given together");
+                 if (a && !(res["damage_onset"].as<double>() < res["damage_break"].as<double>()))
+                   fail_at(in["damage_break"], path + ".damage_break", "damage_break must be greater than damage_onset");
                }});
   r.push_back({"diagnostics", "drag and lift directions are not the zero vector.",
                [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {

@@ -31,7 +31,8 @@ class ConfigError : public std::runtime_error {
 
 enum class ProgressMode { Auto, Tty, Plain, Off };
 enum class SharpeningType { Power, Tanh, None };
-enum class BodyKind { Static, Prescribed };
+enum class BodyKind { Static, Prescribed, Deformable };
+enum class MaterialLaw { Ogden, NeoHookean, StVenantKirchhoff };
 enum class ShapeType { Box, Sphere, Cylinder, Intersection, Union };
 
 // A body's geometry as written in the config: a recursive CSG tree of primitives.
@@ -68,11 +69,19 @@ struct MotionSpec {
   Vec3 velocity_at(double t) const;
 };
 
+// Material of a deformable body (SI).
+struct MaterialSpec {
+  MaterialLaw law = MaterialLaw::Ogden;
+  double mu = 0, beta = 2, kappa = 0, rho = 0;
+  std::optional<double> damage_onset, damage_break;  // s1, s2 of (14); unset: no damage
+};
+
 struct BodySpec {
   std::string name;
   BodyKind kind = BodyKind::Static;
   ShapeSpec shape;
-  MotionSpec motion;  // zero for static bodies
+  MotionSpec motion;      // zero for static bodies
+  MaterialSpec material;  // deformable bodies only
 };
 
 struct RunSection {
@@ -106,8 +115,21 @@ struct SharpeningSpec {
   double threshold = 0.5;  // tanh: alpha_st
 };
 
+// Ramp of the fluid force on deformable bodies: 0 before start, raised cosine over duration, then 1.
+struct RampSpec {
+  double start = 0, duration = 0;
+  double factor(double t) const;
+};
+
 struct ForcingSection {
   SharpeningSpec sharpening;
+  RampSpec ramp;
+};
+
+struct PdSection {
+  double damping = 0;    // theta of (19)-(22), 1/s
+  double courant = 0.01; // particle Courant limit of the sub-cycles
+  double max_speed = 100; // run-time guard, m/s
 };
 
 // Force diagnostics; Cd and Cl (43) when both reference values are given.
@@ -127,6 +149,7 @@ struct RunConfig {
   FluidSection fluid;
   ParticleSection particles;
   ForcingSection forcing;
+  PdSection pd;
   DiagnosticsSection diagnostics;
   std::vector<BodySpec> bodies;
 };
@@ -147,6 +170,7 @@ std::string config_reference_markdown();
 std::string to_string(ProgressMode m);
 std::string to_string(SharpeningType t);
 std::string to_string(BodyKind k);
+std::string to_string(MaterialLaw l);
 std::string to_string(ShapeType t);
 
 }  // namespace tfsi::config

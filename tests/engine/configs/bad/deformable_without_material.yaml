@@ -1,4 +1,4 @@
-# expect: bodies[0].kind | not supported yet
+# expect: bodies[0].material | missing required key 'material'
 version: 1
 fluid:
   rho: 1000
