@@ -34,3 +34,11 @@ add_test(NAME integration.cavity.re100_coarse
                  --out ${work}/cavity --assert-max-err 0.06 --assert-leak 1e-7)
 set_tests_properties(integration.cavity.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
                      ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+
+# Paper 3.3 at coarse resolution (D/10): prescribed-motion cylinder in fluid at rest against Dütsch et al.
+# (measured: median over the 16 profiles of RMS error / profile peak 0.178; 0.126 at D/25).
+add_test(NAME integration.oscillating_cylinder.coarse
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/oscillating_cylinder/oscillating_cylinder.py --n 10
+                 --out ${work}/oscillating_cylinder --assert-rms 0.25)
+set_tests_properties(integration.oscillating_cylinder.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
+                     TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
