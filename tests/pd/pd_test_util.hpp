@@ -15,6 +15,16 @@ inline tfsi::pd::Model make_box(int nx, int ny, int nz, double dp, const tfsi::p
   return tfsi::pd::Model(pts, opt, m);
 }
 
+// Compressible neo-Hookean with unit density (the dynamics and heterogeneity tests).
+inline tfsi::pd::MaterialParams nh(double mu, double kappa) {
+  tfsi::pd::MaterialParams mp;
+  mp.law = tfsi::pd::Law::NeoHookean;
+  mp.mu = mu;
+  mp.kappa = kappa;
+  mp.rho = 1.0;
+  return mp;
+}
+
 // True when particle i's family is complete (at least delta from every face of [0,L]).
 inline bool interior(const double* x, double delta, const double L[3]) {
   for (int k = 0; k < 3; ++k)

@@ -6,14 +6,7 @@
 using namespace tfsi::pd;
 
 namespace {
-MaterialParams nh(double mu, double kappa) {
-  MaterialParams mp;
-  mp.law = Law::NeoHookean;
-  mp.mu = mu;
-  mp.kappa = kappa;
-  mp.rho = 1.0;
-  return mp;
-}
+using pdtest::nh;
 double total_energy(const Model& m) { return m.kinetic_energy() + m.strain_energy() + m.stabilisation_energy(); }
 }  // namespace
 

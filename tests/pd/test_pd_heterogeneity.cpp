@@ -7,14 +7,7 @@
 using namespace tfsi::pd;
 
 namespace {
-MaterialParams nh(double mu, double kappa) {
-  MaterialParams mp;
-  mp.law = Law::NeoHookean;
-  mp.mu = mu;
-  mp.kappa = kappa;
-  mp.rho = 1.0;
-  return mp;
-}
+using pdtest::nh;
 }  // namespace
 
 TEST_CASE("a two-material bar stretches each half along its own analytic curve", "[pd][heterogeneity]") {
