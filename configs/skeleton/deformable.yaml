@@ -1,7 +1,7 @@
 # A soft Ogden block (NOSB peridynamics) carried by the lid-driven cavity flow: two-way coupling through
 # F' o F and the force (32) on the particles, B o B' and the forcing (35) on the fluid.
-# Solid density 2000: at rho_s = rho_f this explicit coupling diverges after about 0.57 s (added mass;
-# docs/architecture.md, "Current limits").
+# rho_s = rho_f: stable because the particle velocity in (32) is taken at every PD sub-step, implicitly
+# (docs/architecture.md, "Deformable bodies"); run to 4 s the block is carried by the primary vortex.
 version: 1
 run:
   name: deformable
@@ -21,4 +21,4 @@ bodies:
   - name: blob
     kind: deformable
     shape: {type: box, min: [0.4, 0.6, 0.0], max: [0.6, 0.7, 0.025]}
-    material: {law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 2000}
+    material: {law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000}

@@ -249,21 +249,25 @@ class EngineRun {
     }
   }
 
-  // Advance the deformable bodies from t to t + dt under the fluid force (32), b = rho_f (u_f - v)/dt
-  // per unit volume with u_f = I_f->s[u_f] at the particles, times the ramp.
+  // Advance the deformable bodies from t to t + dt under the fluid force (32), b = rho_f (u_f - v)/dt per
+  // unit volume with u_f = I_f->s[u_f] at the particles (at time t), times the ramp. The particle velocity v
+  // in (32) is taken at every PD sub-step and implicitly in (21) (pd::Model::set_drag): the explicit form,
+  // with v held at its value at t through the sub-cycles, is unstable for rho_s near rho_f (added mass).
   int advance_pd(double t, double dt) {
     if (!pd_) return 0;
     pd::Model& m = pd_->local();
-    std::vector<double> b(3 * m.size(), 0.0);
-    const double scale = dt > 0 ? cfg_.forcing.ramp.factor(t) * cfg_.fluid.rho / dt : 0.0;
+    std::vector<double> u(m.velocities(), m.velocities() + 3 * m.size()), c(m.size(), 0.0);
+    const double coeff = dt > 0 ? cfg_.forcing.ramp.factor(t) * cfg_.fluid.rho / dt : 0.0;
     const auto& owned = pd_->owned();
     std::size_t k = cloud_.size();  // PD particles follow the rigid ones in solid_ and up_
     for (std::size_t i = 0; i < m.size(); ++i) {
-      if (!owned[i]) continue;
-      for (int a = 0; a < 3; ++a) b[3 * i + a] = scale * (up_[3 * k + a] - m.velocities()[3 * i + a]);
+      if (!owned[i]) continue;  // ghosts: no drag (their state comes from their owners)
+      for (int a = 0; a < 3; ++a) u[3 * i + a] = up_[3 * k + a];
+      c[i] = coeff;
       ++k;
     }
-    return pd_->advance(dt, b.data());
+    m.set_drag(u.data(), c.data());
+    return pd_->advance(dt);
   }
 
   void open_output() {

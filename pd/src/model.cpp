@@ -469,11 +469,27 @@ void Model::compute_forces() {
   accel_stale_ = true;
 }
 
+void Model::set_drag(const double* u, const double* c) {
+  if (!u || !c) {
+    drag_u_.clear();
+    drag_c_.clear();
+  } else {
+    drag_u_.assign(u, u + 3 * n_);
+    drag_c_.assign(c, c + n_);
+  }
+  accel_stale_ = true;
+}
+
 void Model::refresh_accelerations() {
   if (forces_stale_) compute_forces();
+  const bool drag = !drag_c_.empty();
   for (std::size_t i = 0; i < n_; ++i) {
     const double ir = 1.0 / rho_[i];
-    for (int k = 0; k < 3; ++k) a_[3 * i + k] = (f_[3 * i + k] + b_[3 * i + k]) * ir;
+    for (int k = 0; k < 3; ++k) {
+      double b = b_[3 * i + k];
+      if (drag) b += drag_c_[i] * (drag_u_[3 * i + k] - v_[3 * i + k]);
+      a_[3 * i + k] = (f_[3 * i + k] + b) * ir;
+    }
   }
   accel_stale_ = false;
 }
@@ -584,10 +600,20 @@ void Model::end_step(double dt) {
       continue;
     }
     const double ir = 1.0 / rho_[i];
-    for (int k = 0; k < 3; ++k) {
-      const double an = (f_[3 * i + k] + b_[3 * i + k]) * ir;
-      v_[3 * i + k] = g1 * g1 * v_[3 * i + k] + 0.5 * dt * g1 * (a_[3 * i + k] + an);  // (21)
-      a_[3 * i + k] = an;
+    if (drag_c_.empty()) {
+      for (int k = 0; k < 3; ++k) {
+        const double an = (f_[3 * i + k] + b_[3 * i + k]) * ir;
+        v_[3 * i + k] = g1 * g1 * v_[3 * i + k] + 0.5 * dt * g1 * (a_[3 * i + k] + an);  // (21)
+        a_[3 * i + k] = an;
+      }
+    } else {
+      // (21) with the drag c (u - v^{n+1}) taken at the new velocity: solved for v^{n+1}.
+      const double cr = drag_c_[i] * ir, denom = 1.0 + 0.5 * dt * g1 * cr;
+      for (int k = 0; k < 3; ++k) {
+        const double rest = (f_[3 * i + k] + b_[3 * i + k]) * ir + cr * drag_u_[3 * i + k];
+        v_[3 * i + k] = (g1 * g1 * v_[3 * i + k] + 0.5 * dt * g1 * (a_[3 * i + k] + rest)) / denom;
+        a_[3 * i + k] = rest - cr * v_[3 * i + k];
+      }
     }
   }
   accel_stale_ = false;

@@ -15,6 +15,8 @@ add_test(NAME integration.skeleton.regroup_every_step
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/regroup run -n 2 -m 2 --regroup-every-step)
 add_test(NAME integration.deformable.engine_count_independence
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/deformable deformable)
+add_test(NAME integration.deformable.transport
+         COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/transport transport)
 add_test(NAME integration.skeleton.engine_count_independence
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/compare compare -n 2)
 foreach(side engine fluid)

@@ -9,7 +9,8 @@ Each scenario launches the real job through build/bin/tfsi and checks what cross
   fail       an engine that throws mid-run ends the whole job promptly, non-zero, with the reason.
   kill       kill -9 of one engine rank ends the whole job within 10 s, non-zero.
   badconfig  an invalid config is refused with status 2 before anything is written;
-  deformable a deformable (NOSB-PD) body gives the same particles and fluid with M = 1 and M = 2.
+  deformable a deformable (NOSB-PD) body gives the same particles and fluid with M = 1 and M = 2;
+  transport  the deformable body (rho_s = rho_f) is carried by the cavity vortex, stably, for 3 s.
 """
 import argparse
 import json
@@ -153,6 +154,40 @@ def scenario_deformable(tfsi, work):
     check(du < 1e-8, f"the fluid velocity does not depend on the engine rank count (rel. {du:.3g})")
 
 
+def scenario_deformable_transport(tfsi, work):
+    """The soft block (rho_s = rho_f) is carried by the cavity's primary vortex: run 3 s. Below and left
+    of the vortex centre (about (0.62, 0.74) at Re = 100) the clockwise circulation moves it towards -x and
+    +y; it must stay in the cavity, stay slower than the lid, and barely move out of the plane."""
+    case = os.path.join(work, "case_3s")
+    shutil.rmtree(case, ignore_errors=True)
+    shutil.copytree(CASE, case)
+    cd = os.path.join(case, "system", "controlDict")
+    text = open(cd).read()
+    text = re.sub(r"\nendTime\s+[^;]+;", "\nendTime 3;", text)
+    open(cd, "w").write(re.sub(r"\nwriteInterval\s+[^;]+;", "\nwriteInterval 0.5;", text))
+    out = os.path.join(work, "transport")
+    p, wall = launch(tfsi, out, 1, 1, case=case, config=os.path.join(REPO, "configs", "skeleton", "deformable.yaml"))
+    print(f"deformable transport: status {p.returncode}, {wall:.1f} s")
+    check(p.returncode == 0, f"the 3 s deformable run exits 0 ({p.stderr.strip()[-300:]})")
+    if p.returncode != 0:
+        return
+    with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
+        last = f["steps"][sorted(f["steps"].keys())[-1]]
+        x, v = last["position"][:], last["velocity"][:]
+        t = float(last.attrs["time"])
+    c, vm = x.mean(0), v.mean(0)
+    speed = np.linalg.norm(v, axis=1).max()
+    print(f"deformable transport: t = {t}, centroid {c.round(4)}, mean v {vm.round(4)}, max |v| {speed:.3g}, "
+          f"max |v_z| {np.abs(v[:, 2]).max():.2g}")
+    check(abs(t - 3.0) < 1e-9, "the output reaches t = 3 s")
+    check(vm[0] < -0.01 and vm[1] > 0.01, f"the block moves with the clockwise vortex (mean v = {vm[:2].round(4)})")
+    check(c[0] < 0.5 and c[1] > 0.65, f"its centroid left (0.5, 0.65) towards -x, +y ({c[:2].round(4)})")
+    check(speed < 1.0, f"it stays slower than the lid ({speed:.3g} m/s)")
+    check(np.abs(v[:, 2]).max() < 1e-2 * speed, "it barely moves out of the plane of the 2D flow")
+    check((x[:, 0] > 0).all() and (x[:, 0] < 1).all() and (x[:, 1] > 0).all() and (x[:, 1] < 1).all(),
+          "every particle stays inside the cavity")
+
+
 def scenario_fail(tfsi, work, who):
     out = os.path.join(work, "fail_" + who)
     var = {"engine": "TFSI_FAULT_ENGINE_STEP", "fluid": "TFSI_FAULT_FLUID_STEP"}[who]
@@ -232,7 +267,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable"])
+    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
     ap.add_argument("-n", type=int, default=2)
@@ -248,6 +283,8 @@ def main():
             scenario_compare(a.work, r1, r2, a.n)
     elif a.scenario == "deformable":
         scenario_deformable(a.tfsi, a.work)
+    elif a.scenario == "transport":
+        scenario_deformable_transport(a.tfsi, a.work)
     elif a.scenario == "fail":
         scenario_fail(a.tfsi, a.work, a.side)
     elif a.scenario == "kill":

@@ -184,3 +184,34 @@ TEST_CASE("advance sub-cycles against the Courant and elastic limits; prescribed
       REQUIRE(c.positions()[3 * i + 2] == c.reference_positions()[3 * i + 2]);
     }
 }
+
+TEST_CASE("drag toward a target velocity: exact relaxation for small steps, stable for any coefficient",
+          "[pd][drag]") {
+  // Isolated particles (no bonds): dv/dt = (c/rho)(u - v), v(t) = u + (v0 - u) exp(-c t / rho).
+  const std::vector<double> x{0, 0, 0, 10, 0, 0};
+  Options opt;
+  opt.dp = 1.0;
+  MaterialParams mp = nh(1.0, 1.0);  // rho = 1
+  const double u[6] = {1.0, -2.0, 0.5, 1.0, -2.0, 0.5};
+  SECTION("accuracy: c dt / rho = 0.01") {
+    Model m(x, opt, mp);
+    const double c[2] = {1.0, 1.0};
+    m.set_drag(u, c);
+    for (int s = 0; s < 200; ++s) m.step(0.01);
+    const double e = std::exp(-2.0);
+    for (int k = 0; k < 3; ++k) CHECK(m.velocities()[k] == Approx(u[k] * (1 - e)).epsilon(1e-4));
+  }
+  SECTION("stability: c dt / rho = 50, the error to u shrinks every step") {
+    Model m(x, opt, mp);
+    const double c[2] = {5000.0, 5000.0};
+    m.set_drag(u, c);
+    double prev = 1e300;
+    for (int s = 0; s < 100; ++s) {
+      m.step(0.01);
+      const double err = std::fabs(m.velocities()[0] - u[0]);
+      CHECK(err < prev);
+      prev = err;
+    }
+    CHECK(prev < 1e-3);
+  }
+}

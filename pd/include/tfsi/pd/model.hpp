@@ -90,6 +90,11 @@ class Model {
   // External body force density b (force per volume), 3N, held until changed. nullptr clears it.
   void set_body_force(const double* b);
   double* body_force() { return b_.data(); }  // direct write access; call body_force_changed() after
+  // Linear drag toward a target velocity, b_d = c (u - v) per unit volume (c: N s / m^4), evaluated with
+  // the particle's current velocity at every sub-step and implicitly in the velocity update (21), so it
+  // is stable for any c (the fluid force (32) with c = rho_f / dt_fluid and u = I_f->s[u_f]).
+  // u: 3N, c: N, held until changed; nullptr clears the drag.
+  void set_drag(const double* u, const double* c);
   void body_force_changed() { accel_stale_ = true; }
 
   // Largest sub-step allowed now = min(elastic_dt, courant_dt). elastic_dt: stability dp / c per
@@ -162,6 +167,7 @@ class Model {
 
   // particles (SoA)
   std::vector<double> x_, y_, v_, a_, f_, b_, vol_;
+  std::vector<double> drag_u_, drag_c_;  // empty: no drag
   std::vector<Law> law_;
   std::vector<double> mu_c_, beta_, kappa_, rho_, s1_, s2_, ka_, kb_, s1a_, s2a_;
   std::vector<int> motion_;  // -1 free, else index into laws_
