@@ -96,8 +96,9 @@ class EngineRun {
         const double wall = std::chrono::duration<double>(now - wall0).count();
         const double rate = step / std::max(wall, 1e-9);
         const double eta = (hello_.end_time - (t + dt)) / std::max(dt, 1e-300) / std::max(rate, 1e-9);
-        std::printf("[tfsi engine] t = %.6g s  step %ld  %.1f steps/s  ETA %.0f s  cells %ld  slip %.3g m/s\n",
-                    t + dt, step, rate, eta, exchanged_total_, h.solid_slip);
+        std::printf("[tfsi engine] t = %.6g s  step %ld  %.1f steps/s  ETA %.0f s  cells %ld  slip %.3g m/s%s\n",
+                    t + dt, step, rate, eta, exchanged_total_, h.solid_slip,
+                    pd_ ? ("  PD sub-steps " + std::to_string(last_subcycles_)).c_str() : "");
         std::fflush(stdout);
       }
     }
