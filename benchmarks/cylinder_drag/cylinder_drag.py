@@ -1,0 +1,167 @@
+#!/usr/bin/python3
+"""Drag of a static cylinder (paper Section 3.4, Table 1): mean Cd and Strouhal number at Re = 100 / 200.
+
+2D channel 30 D x 15 D (x from -10 D to 20 D, no-slip walls at y = +-7.5 D), uniform inflow U = 1 m/s,
+D = 1 m, nu = U D / Re. The cylinder is a static particle cloud of D/n (no PD solve), felt by the fluid
+only through the direct forcing; Cd and Cl come from the forcing itself, eq. (43), written by the engine
+every step. The mesh is uniform D/n (aligned with the particles) on [-2, 4] x [-2, 2] D and graded to
+the outer boundaries. A 5 % cross flow in the initial field breaks the symmetry so that shedding starts
+early. Mean Cd over the last third of the run; St from the zero crossings of Cl.
+Reference: Table 1 of the paper (`../shared/reference/cylinder_unbounded_cd_st.csv`, grade C): Cd = 1.39
+(Re 100) and 1.37 (Re 200) for this set-up, literature 1.35-1.45 and 1.36-1.43.
+
+usage: cylinder_drag.py [--re 100] [--n 10 25] [--t-end 150] [--out DIR] [--plot FILE.png]
+"""
+import argparse
+import os
+import shutil
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import foamcase as fc  # noqa: E402
+
+D, U = 1.0, 1.0
+XL = [-10.0, -2.0, 4.0, 20.0]
+YL = [-7.5, -2.0, 2.0, 7.5]
+PAPER = {100: 1.39, 200: 1.37}
+
+
+def make_case(case, n, re_number, t_end):
+    dx = D / n
+    nu = U * D / re_number
+    dt = 0.4 * dx / U
+    ncx = round((XL[2] - XL[1]) / dx)
+    ncy = round((YL[2] - YL[1]) / dx)
+    nxo = [max(6, round(n * 0.9)), ncx, max(8, round(n * 1.3))]
+    nyo = [max(6, round(n * 0.7)), ncy, max(6, round(n * 0.7))]
+    gx = [1 / 10, 1, 12]
+    gy = [1 / 8, 1, 8]
+    vid = lambda i, j, k: 16 * k + 4 * j + i  # noqa: E731
+    verts = " ".join(f"({XL[i]} {YL[j]} {z})" for z in (0.0, dx) for j in range(4) for i in range(4))
+
+    def block(i, j):
+        return (f"hex ({vid(i,j,0)} {vid(i+1,j,0)} {vid(i+1,j+1,0)} {vid(i,j+1,0)} {vid(i,j,1)} {vid(i+1,j,1)} "
+                f"{vid(i+1,j+1,1)} {vid(i,j+1,1)}) ({nxo[i]} {nyo[j]} 1) simpleGrading ({gx[i]} {gy[j]} 1)")
+    order = [(i, j) for j in range(3) for i in range(3)]
+    inlet = [f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})" for j in range(3)]
+    outlet = [f"({vid(3,j,0)} {vid(3,j+1,0)} {vid(3,j+1,1)} {vid(3,j,1)})" for j in range(3)]
+    walls = ([f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})" for i in range(3)] +
+             [f"({vid(i,3,0)} {vid(i,3,1)} {vid(i+1,3,1)} {vid(i+1,3,0)})" for i in range(3)])
+    fb = []
+    for (i, j) in order:
+        fb.append(f"({vid(i,j,0)} {vid(i,j+1,0)} {vid(i+1,j+1,0)} {vid(i+1,j,0)})")
+        fb.append(f"({vid(i,j,1)} {vid(i+1,j,1)} {vid(i+1,j+1,1)} {vid(i,j+1,1)})")
+    fc.write(f"{case}/system/blockMeshDict", fc.HEADER % ("dictionary", "blockMeshDict") + f"""
+vertices ( {verts} );
+blocks ( {' '.join(block(i, j) for i, j in order)} );
+boundary
+(
+    inlet {{ type patch; faces ( {' '.join(inlet)} ); }}
+    outlet {{ type patch; faces ( {' '.join(outlet)} ); }}
+    walls {{ type wall; faces ( {' '.join(walls)} ); }}
+    frontAndBack {{ type empty; faces ( {' '.join(fb)} ); }}
+);
+""")
+    fc.control_dict(case, t_end, dt, "runTime", t_end)
+    fc.write_common(case, nu)
+    fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""
+dimensions [0 1 -1 0 0 0 0]; internalField uniform ({U} {0.05 * U} 0);  // a small cross flow starts the shedding
+boundaryField {{ inlet {{ type fixedValue; value uniform ({U} 0 0); }} outlet {{ type zeroGradient; }}
+                 walls {{ type noSlip; }} frontAndBack {{ type empty; }} }}
+""")
+    fc.write(f"{case}/0/p", fc.HEADER % ("volScalarField", "p") + """
+dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
+boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uniform 0; }
+                walls { type zeroGradient; } frontAndBack { type empty; } }
+""")
+    return dict(dx=dx, dt=dt)
+
+
+def make_config(path, name, dx):
+    fc.write(path, f"""version: 1
+run: {{name: {name}, output_dir: output, progress: plain}}
+fluid: {{rho: 1000}}
+particles: {{spacing: {dx}}}
+forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
+diagnostics: {{reference_velocity: {U}, reference_area: {D * dx}, drag_direction: [1, 0, 0], lift_direction: [0, 1, 0]}}
+bodies:
+  - name: cylinder
+    kind: static
+    shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {dx}], radius: {D / 2}}}
+""")
+
+
+def strouhal(t, cl):
+    """Frequency of Cl from its upward zero crossings, times D/U."""
+    s = np.sign(cl - cl.mean())
+    up = np.where((s[:-1] < 0) & (s[1:] >= 0))[0]
+    if len(up) < 3:
+        return float("nan")
+    tc = t[up]
+    return float(D / U / np.mean(np.diff(tc)))
+
+
+def run_one(out, re_number, n, t_end, np_fluid):
+    name = f"cyl_re{re_number}_n{n}"
+    src = os.path.join(out, name + "_src")
+    shutil.rmtree(src, ignore_errors=True)
+    info = make_case(os.path.join(src, "case"), n, re_number, t_end)
+    make_config(os.path.join(src, "run.yaml"), name, info["dx"])
+    run_dir = os.path.join(out, name)
+    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
+    d = np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)
+    d = d[d["dt"] > 0]
+    late = d["time"] > (2.0 / 3.0) * t_end
+    cd = float(np.mean(d["cd"][late]))
+    st = strouhal(d["time"][late], d["cl"][late])
+    cells = int(open(os.path.join(run_dir, "case", "constant", "polyMesh", "owner")).read()
+                .split("nCells:")[1].split()[0])
+    return dict(name=name, re=re_number, n=n, cells=cells, cd=cd, st=st, wall_s=wall, cores=np_fluid + 1,
+                t=d["time"], cd_t=d["cd"], cl_t=d["cl"], steps=len(d))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--re", type=int, nargs="+", default=[100])
+    ap.add_argument("--n", type=int, nargs="+", default=[10, 25], help="cells (and particles) per diameter")
+    ap.add_argument("--t-end", type=float, default=150.0, help="simulated time in D/U")
+    ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cylinder_drag"))
+    ap.add_argument("--np-fluid", type=int, default=1)
+    ap.add_argument("--plot", default="")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    rows = []
+    print(f"{'case':16s} {'cells':>7s} {'steps':>6s} {'mean Cd':>8s} {'paper':>6s} {'rel err':>8s} {'St':>6s} "
+          f"{'wall s':>7s} {'cores':>5s}")
+    for re_number in a.re:
+        for n in a.n:
+            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid)
+            rows.append(r)
+            ref = PAPER.get(re_number, float("nan"))
+            print(f"{r['name']:16s} {r['cells']:7d} {r['steps']:6d} {r['cd']:8.3f} {ref:6.2f} "
+                  f"{(r['cd'] - ref) / ref:8.3f} {r['st']:6.3f} {r['wall_s']:7.1f} {r['cores']:5d}", flush=True)
+    if a.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+        for r in rows:
+            ax1.plot(r["t"], r["cd_t"], label=f"Re {r['re']}, D/{r['n']}")
+            ax2.plot(r["t"], r["cl_t"])
+        for re_number, ref in PAPER.items():
+            if re_number in a.re:
+                ax1.axhline(ref, color="k", ls="--", lw=0.8, label=f"paper, Re {re_number}")
+        ax1.set_ylabel("Cd (43)")
+        ax2.set_ylabel("Cl (43)")
+        ax2.set_xlabel("t U / D")
+        ax1.set_ylim(0.8, 2.5)
+        ax1.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(a.plot, dpi=90)
+        print(f"plot: {a.plot}")
+
+
+if __name__ == "__main__":
+    main()
