@@ -130,6 +130,10 @@ def main():
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cylinder_drag"))
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--plot", default="")
+    ap.add_argument("--assert-cd", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                    help="exit 1 unless every mean Cd lies in [LO, HI] (CI)")
+    ap.add_argument("--assert-st", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                    help="exit 1 unless every St lies in [LO, HI] (CI)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rows = []
@@ -161,6 +165,16 @@ def main():
         fig.tight_layout()
         fig.savefig(a.plot, dpi=90)
         print(f"plot: {a.plot}")
+    if a.assert_cd or a.assert_st:
+        bad = []
+        for r in rows:
+            if a.assert_cd and not a.assert_cd[0] <= r["cd"] <= a.assert_cd[1]:
+                bad.append(f"{r['name']}: mean Cd {r['cd']:.3f} outside {a.assert_cd}")
+            if a.assert_st and not a.assert_st[0] <= r["st"] <= a.assert_st[1]:
+                bad.append(f"{r['name']}: St {r['st']:.3f} outside {a.assert_st}")
+        print("\n".join(bad) if bad else "all bounds hold")
+        print(f"{len(rows) - len(set(b.split(':')[0] for b in bad))} passed, {len(set(b.split(':')[0] for b in bad))} failed")
+        sys.exit(1 if bad else 0)
 
 
 if __name__ == "__main__":

@@ -44,3 +44,11 @@ add_test(NAME integration.oscillating_cylinder.coarse
                  --out ${work}/oscillating_cylinder --assert-rms 0.25)
 set_tests_properties(integration.oscillating_cylinder.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
                      TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+
+# Paper 3.4 at coarse resolution (D/10, Re = 100, t = 150 D/U): mean drag and shedding frequency from the
+# forcing (43). Measured: Cd 1.301 (paper 1.39, literature 1.35-1.45), St 0.170 (0.164-0.17).
+add_test(NAME integration.cylinder_drag.re100_coarse
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/cylinder_drag/cylinder_drag.py --re 100 --n 10
+                 --out ${work}/cylinder_drag --assert-cd 1.25 1.45 --assert-st 0.155 0.185)
+set_tests_properties(integration.cylinder_drag.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
+                     TIMEOUT 600 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
