@@ -89,3 +89,39 @@ def bilinear(f, xc, yc, x, y):
     ty = (y - yc[j]) / dy
     return ((1 - tx) * (1 - ty) * f[j, i] + tx * (1 - ty) * f[j, i + 1] +
             (1 - tx) * ty * f[j + 1, i] + tx * ty * f[j + 1, i + 1])
+
+
+def blockmesh_3x3(case, xs, ys, nx, ny, gx, gy, depth, patches, core_first=False):
+    """blockMeshDict of a 3 x 3 block grid on the x lines xs and the y lines ys (4 each), one cell of
+    `depth` in z (2D: front and back are empty). nx, ny, gx, gy: cells and simpleGrading of each block
+    column / row. patches: {name: (type, [sides])}, sides among left, right, bottom, top. core_first lists
+    the centre block first, so its cells are numbered 0 .. nx[1] ny[1] - 1, x fastest."""
+    vid = lambda i, j, k: 16 * k + 4 * j + i  # noqa: E731
+    verts = " ".join(f"({xs[i]} {ys[j]} {z})" for z in (0.0, depth) for j in range(4) for i in range(4))
+
+    def block(i, j):
+        return (f"hex ({vid(i,j,0)} {vid(i+1,j,0)} {vid(i+1,j+1,0)} {vid(i,j+1,0)} {vid(i,j,1)} {vid(i+1,j,1)} "
+                f"{vid(i+1,j+1,1)} {vid(i,j+1,1)}) ({nx[i]} {ny[j]} 1) simpleGrading ({gx[i]} {gy[j]} 1)")
+    order = [(i, j) for j in range(3) for i in range(3)]
+    if core_first:
+        order = [(1, 1)] + [b for b in order if b != (1, 1)]
+    sides = {
+        "bottom": [f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})" for i in range(3)],
+        "top": [f"({vid(i,3,0)} {vid(i,3,1)} {vid(i+1,3,1)} {vid(i+1,3,0)})" for i in range(3)],
+        "left": [f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})" for j in range(3)],
+        "right": [f"({vid(3,j,0)} {vid(3,j+1,0)} {vid(3,j+1,1)} {vid(3,j,1)})" for j in range(3)],
+    }
+    fb = []
+    for (i, j) in order:
+        fb.append(f"({vid(i,j,0)} {vid(i,j+1,0)} {vid(i+1,j+1,0)} {vid(i+1,j,0)})")
+        fb.append(f"({vid(i,j,1)} {vid(i+1,j,1)} {vid(i+1,j+1,1)} {vid(i,j+1,1)})")
+    boundary = "".join(f"    {name} {{ type {kind}; faces ( {' '.join(f for s in ss for f in sides[s])} ); }}\n"
+                       for name, (kind, ss) in patches.items())
+    write(f"{case}/system/blockMeshDict", HEADER % ("dictionary", "blockMeshDict") + f"""
+vertices ( {verts} );
+blocks ( {' '.join(block(i, j) for i, j in order)} );
+boundary
+(
+{boundary}    frontAndBack {{ type empty; faces ( {' '.join(fb)} ); }}
+);
+""")

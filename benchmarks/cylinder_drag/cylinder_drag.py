@@ -36,34 +36,8 @@ def make_case(case, n, re_number, t_end):
     ncy = round((YL[2] - YL[1]) / dx)
     nxo = [max(6, round(n * 0.9)), ncx, max(8, round(n * 1.3))]
     nyo = [max(6, round(n * 0.7)), ncy, max(6, round(n * 0.7))]
-    gx = [1 / 10, 1, 12]
-    gy = [1 / 8, 1, 8]
-    vid = lambda i, j, k: 16 * k + 4 * j + i  # noqa: E731
-    verts = " ".join(f"({XL[i]} {YL[j]} {z})" for z in (0.0, dx) for j in range(4) for i in range(4))
-
-    def block(i, j):
-        return (f"hex ({vid(i,j,0)} {vid(i+1,j,0)} {vid(i+1,j+1,0)} {vid(i,j+1,0)} {vid(i,j,1)} {vid(i+1,j,1)} "
-                f"{vid(i+1,j+1,1)} {vid(i,j+1,1)}) ({nxo[i]} {nyo[j]} 1) simpleGrading ({gx[i]} {gy[j]} 1)")
-    order = [(i, j) for j in range(3) for i in range(3)]
-    inlet = [f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})" for j in range(3)]
-    outlet = [f"({vid(3,j,0)} {vid(3,j+1,0)} {vid(3,j+1,1)} {vid(3,j,1)})" for j in range(3)]
-    walls = ([f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})" for i in range(3)] +
-             [f"({vid(i,3,0)} {vid(i,3,1)} {vid(i+1,3,1)} {vid(i+1,3,0)})" for i in range(3)])
-    fb = []
-    for (i, j) in order:
-        fb.append(f"({vid(i,j,0)} {vid(i,j+1,0)} {vid(i+1,j+1,0)} {vid(i+1,j,0)})")
-        fb.append(f"({vid(i,j,1)} {vid(i+1,j,1)} {vid(i+1,j+1,1)} {vid(i,j+1,1)})")
-    fc.write(f"{case}/system/blockMeshDict", fc.HEADER % ("dictionary", "blockMeshDict") + f"""
-vertices ( {verts} );
-blocks ( {' '.join(block(i, j) for i, j in order)} );
-boundary
-(
-    inlet {{ type patch; faces ( {' '.join(inlet)} ); }}
-    outlet {{ type patch; faces ( {' '.join(outlet)} ); }}
-    walls {{ type wall; faces ( {' '.join(walls)} ); }}
-    frontAndBack {{ type empty; faces ( {' '.join(fb)} ); }}
-);
-""")
+    fc.blockmesh_3x3(case, XL, YL, nxo, nyo, [1 / 10, 1, 12], [1 / 8, 1, 8], dx,
+                     {"inlet": ("patch", ["left"]), "outlet": ("patch", ["right"]), "walls": ("wall", ["bottom", "top"])})
     fc.control_dict(case, t_end, dt, "runTime", t_end)
     fc.write_common(case, nu)
     fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""

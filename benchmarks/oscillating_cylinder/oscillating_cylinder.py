@@ -40,35 +40,8 @@ def make_case(case, n, dt_steps_per_period):
     dt = T / dt_steps_per_period
     t_end = (CYCLE + 1) * T
     lines = [-FAR, -CORE, CORE, FAR]
-    vid = lambda i, j, k: 16 * k + 4 * j + i  # noqa: E731
-    verts = " ".join(f"({lines[i]} {lines[j]} {z})" for z in (0.0, dx) for j in range(4) for i in range(4))
-    count = [no, nc, no]
-    grade = [1 / 8, 1, 8]
-
-    def block(i, j):
-        return (f"hex ({vid(i,j,0)} {vid(i+1,j,0)} {vid(i+1,j+1,0)} {vid(i,j+1,0)} {vid(i,j,1)} {vid(i+1,j,1)} "
-                f"{vid(i+1,j+1,1)} {vid(i,j+1,1)}) ({count[i]} {count[j]} 1) simpleGrading ({grade[i]} {grade[j]} 1)")
-    order = [(1, 1)] + [(i, j) for j in range(3) for i in range(3) if (i, j) != (1, 1)]  # core block first
-    far = []
-    for i in range(3):
-        far.append(f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})")      # bottom
-        far.append(f"({vid(i,3,0)} {vid(i,3,1)} {vid(i+1,3,1)} {vid(i+1,3,0)})")      # top
-    for j in range(3):
-        far.append(f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})")      # left
-        far.append(f"({vid(3,j,0)} {vid(3,j+1,0)} {vid(3,j+1,1)} {vid(3,j,1)})")      # right
-    fb = []
-    for (i, j) in order:
-        fb.append(f"({vid(i,j,0)} {vid(i,j+1,0)} {vid(i+1,j+1,0)} {vid(i+1,j,0)})")
-        fb.append(f"({vid(i,j,1)} {vid(i+1,j,1)} {vid(i+1,j+1,1)} {vid(i,j+1,1)})")
-    fc.write(f"{case}/system/blockMeshDict", fc.HEADER % ("dictionary", "blockMeshDict") + f"""
-vertices ( {verts} );
-blocks ( {' '.join(block(i, j) for i, j in order)} );
-boundary
-(
-    farfield {{ type wall; faces ( {' '.join(far)} ); }}
-    frontAndBack {{ type empty; faces ( {' '.join(fb)} ); }}
-);
-""")
+    fc.blockmesh_3x3(case, lines, lines, [no, nc, no], [no, nc, no], [1 / 8, 1, 8], [1 / 8, 1, 8], dx,
+                     {"farfield": ("wall", ["bottom", "top", "left", "right"])}, core_first=True)
     sample_steps = [round((CYCLE + ph / 360.0) * dt_steps_per_period) for ph in PHASES]
     step_gcd = math.gcd(*sample_steps)
     fc.control_dict(case, t_end, dt, "timeStep", step_gcd)
