@@ -48,6 +48,18 @@ def launch(tfsi, out, nf, nm, case=CASE, config=CONFIG, env=None, timeout=300):
     return p, time.time() - t0
 
 
+def skeleton_case_copy(case, control):
+    """A fresh copy of the skeleton case at `case` with the given controlDict entries replaced."""
+    shutil.rmtree(case, ignore_errors=True)
+    shutil.copytree(CASE, case)
+    cd = os.path.join(case, "system", "controlDict")
+    text = open(cd).read()
+    for key, value in control.items():
+        text = re.sub(r"\n" + key + r"\s+[^;]+;", f"\n{key} {value};", text)
+    open(cd, "w").write(text)
+    return case
+
+
 def read_internal_vectors(path):
     """internalField of an ASCII OpenFOAM volVectorField (nonuniform or uniform)."""
     text = open(path).read()
@@ -158,13 +170,7 @@ def scenario_deformable_transport(tfsi, work):
     """The soft block (rho_s = rho_f) is carried by the cavity's primary vortex: run 3 s. Below and left
     of the vortex centre (about (0.62, 0.74) at Re = 100) the clockwise circulation moves it towards -x and
     +y; it must stay in the cavity, stay slower than the lid, and barely move out of the plane."""
-    case = os.path.join(work, "case_3s")
-    shutil.rmtree(case, ignore_errors=True)
-    shutil.copytree(CASE, case)
-    cd = os.path.join(case, "system", "controlDict")
-    text = open(cd).read()
-    text = re.sub(r"\nendTime\s+[^;]+;", "\nendTime 3;", text)
-    open(cd, "w").write(re.sub(r"\nwriteInterval\s+[^;]+;", "\nwriteInterval 0.5;", text))
+    case = skeleton_case_copy(os.path.join(work, "case_3s"), {"endTime": 3, "writeInterval": 0.5})
     out = os.path.join(work, "transport")
     p, wall = launch(tfsi, out, 1, 1, case=case, config=os.path.join(REPO, "configs", "skeleton", "deformable.yaml"))
     print(f"deformable transport: status {p.returncode}, {wall:.1f} s")
@@ -202,12 +208,7 @@ def scenario_fail(tfsi, work, who):
 def scenario_kill(tfsi, work, who):
     out = os.path.join(work, "kill_" + who)
     shutil.rmtree(out, ignore_errors=True)
-    case = os.path.join(work, "long_case")
-    shutil.rmtree(case, ignore_errors=True)
-    shutil.copytree(CASE, case)
-    cd = os.path.join(case, "system", "controlDict")
-    text = open(cd).read()
-    open(cd, "w").write(re.sub(r"\nendTime\s+[^;]+;", "\nendTime 1000;", text))
+    case = skeleton_case_copy(os.path.join(work, "long_case"), {"endTime": 1000})
     # Own session: this job's processes are found (and, whatever happens, cleaned up) by session id, so
     # other jobs on the machine neither confuse nor survive the test.
     proc = subprocess.Popen([tfsi, "run", "-n", "2", "-m", "2", "-o", out, "--timeout", "120", case, CONFIG],
