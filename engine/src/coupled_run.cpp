@@ -2,6 +2,7 @@
 
 #include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
+#include "wall_anchors.hpp"
 #include "tfsi/coupling/protocol.hpp"
 #include "tfsi/output/particle_writer.hpp"
 #include "tfsi/pd_mpi/distributed_model.hpp"
@@ -80,6 +81,7 @@ class EngineRun {
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
       last_subcycles_ = advance_pd(t, dt);  // uses up_ from hydrodynamic_forces at time t
       refresh_solid();
+      track_detachment(t + dt);
       check_finite(step + 1, t + dt);
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
       send_solid(regroup_here);
@@ -96,9 +98,12 @@ class EngineRun {
         const double wall = std::chrono::duration<double>(now - wall0).count();
         const double rate = step / std::max(wall, 1e-9);
         const double eta = (hello_.end_time - (t + dt)) / std::max(dt, 1e-300) / std::max(rate, 1e-9);
+        char pd_part[160] = "";
+        if (pd_)
+          std::snprintf(pd_part, sizeof pd_part, "  PD sub-steps %d  max damage %.3f%s", last_subcycles_, max_damage_,
+                        has_walls_ ? ("  d_G " + std::to_string(clot_dg_).substr(0, 5)).c_str() : "");
         std::printf("[tfsi engine] t = %.6g s  step %ld  %.1f steps/s  ETA %.0f s  cells %ld  slip %.3g m/s%s\n",
-                    t + dt, step, rate, eta, exchanged_total_, h.solid_slip,
-                    pd_ ? ("  PD sub-steps " + std::to_string(last_subcycles_)).c_str() : "");
+                    t + dt, step, rate, eta, exchanged_total_, h.solid_slip, pd_part);
         std::fflush(stdout);
       }
     }
@@ -166,17 +171,9 @@ class EngineRun {
     rigid.v.assign(rigid.x0.size(), 0.0);
     cloud_ = partition_slabs(rigid, rank_, size_);
     set_prescribed_velocity(cloud_, cfg_.bodies, hello_.start_time);
-    if (!x_def.empty()) {
-      pd::Options opt;
-      opt.dp = cfg_.particles.spacing;
-      opt.horizon_factor = cfg_.particles.horizon_ratio;
-      opt.damping = cfg_.pd.damping;
-      opt.courant = cfg_.pd.courant;
-      pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(def_body_[0]));
-      pd::Model& m = pd_->local();
-      for (std::size_t i = 0; i < m.size(); ++i)
-        m.set_material(i, material_of(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])]));
-    }
+    if (!x_def.empty()) make_pd_model(x_def);
+    if (!cfg_.walls.empty() && !pd_ && rank_ == 0)
+      std::printf("[tfsi engine] walls ignored: no deformable body to anchor or collide\n");
     refresh_solid();
     if (rank_ == 0)
       std::printf("[tfsi engine] %zu particles of %g m in %zu bod%s: %zu static/prescribed (no PD), %zu deformable "
@@ -184,6 +181,56 @@ class EngineRun {
                   n_particles_global_, cfg_.particles.spacing, cfg_.bodies.size(),
                   cfg_.bodies.size() == 1 ? "y" : "ies", rigid.size(), x_def.size() / 3,
                   cfg_.particles.horizon_ratio);
+  }
+
+  // The deformable bodies as one distributed NOSB-PD model: per-particle materials (body, then regions),
+  // clamped particles held at rest, and the wall anchors with their adhesive bonds (46)-(49).
+  void make_pd_model(const std::vector<double>& x_def) {
+    pd::Options opt;
+    opt.dp = cfg_.particles.spacing;
+    opt.horizon_factor = cfg_.particles.horizon_ratio;
+    opt.damping = cfg_.pd.damping;
+    opt.courant = cfg_.pd.courant;
+    opt.collision_radius_factor = cfg_.pd.collision_radius;
+    opt.stability = cfg_.pd.stability;
+    pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(cfg_.bodies[def_body_[0]].material));
+    pd::Model& m = pd_->local();
+    std::vector<std::size_t> clamped;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const int body = def_body_[static_cast<std::size_t>(pd_->global_ids()[i])];
+      const config::BodySpec& b = cfg_.bodies[static_cast<std::size_t>(body)];
+      const config::Vec3 x{m.reference_positions()[3 * i], m.reference_positions()[3 * i + 1],
+                           m.reference_positions()[3 * i + 2]};
+      const config::MaterialSpec* mat = &b.material;
+      for (const auto& region : b.regions)
+        if (config::contains(region.shape, x)) mat = &region.material;
+      m.set_material(i, material_of(*mat));
+      if (b.clamp && config::contains(*b.clamp, x)) clamped.push_back(i);
+    }
+    if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
+    std::vector<double> anchors;
+    for (const auto& w : cfg_.walls) {
+      const std::vector<double> a = make_wall_anchors(w, cfg_.particles.spacing);
+      if (rank_ == 0)
+        std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), a.size() / 3,
+                    w.thickness);
+      anchors.insert(anchors.end(), a.begin(), a.end());
+    }
+    if (!anchors.empty()) m.add_anchors(anchors, std::pow(cfg_.particles.spacing, 3));
+    long counts[3] = {0, 0, 0}, global[3];
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (!pd_->owned()[i]) continue;
+      counts[0] += m.is_prescribed(i) ? 1 : 0;
+      counts[1] += m.wall_fraction(i) > 0.0 ? 1 : 0;
+    }
+    counts[2] = static_cast<long>(m.num_adhesive_bonds());
+    MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
+    has_walls_ = global[1] > 0;
+    detach_time_.assign(m.size(), -1.0);
+    if (rank_ == 0 && (global[0] > 0 || !anchors.empty()))
+      std::printf("[tfsi engine] deformable: %ld clamped particles, %ld wall particles (adhesive bonds on rank 0: "
+                  "%ld)\n",
+                  global[0], global[1], counts[2]);
   }
 
   // Run-time guards: a non-finite particle position or velocity, or a particle faster than pd.max_speed,
@@ -215,8 +262,7 @@ class EngineRun {
     }
   }
 
-  pd::MaterialParams material_of(int body) const {
-    const config::MaterialSpec& s = cfg_.bodies[static_cast<std::size_t>(body)].material;
+  static pd::MaterialParams material_of(const config::MaterialSpec& s) {
     pd::MaterialParams m;
     m.law = s.law == config::MaterialLaw::NeoHookean          ? pd::Law::NeoHookean
             : s.law == config::MaterialLaw::StVenantKirchhoff ? pd::Law::StVenantKirchhoff
@@ -227,6 +273,10 @@ class EngineRun {
     m.rho = s.rho;
     if (s.damage_onset) m.s1 = *s.damage_onset;
     if (s.damage_break) m.s2 = *s.damage_break;
+    m.ka = s.adhesion;
+    m.s1a = s.adhesion_onset;
+    m.s2a = s.adhesion_break;
+    m.kb = s.collision();
     return m;
   }
 
@@ -235,6 +285,8 @@ class EngineRun {
   void refresh_solid() {
     solid_ = cloud_;
     damage_.assign(cloud_.size(), 0.0);
+    surface_damage_.assign(cloud_.size(), 0.0);
+    pd_index_.clear();
     if (!pd_) return;
     const pd::Model& m = pd_->local();
     const auto& owned = pd_->owned();
@@ -247,7 +299,58 @@ class EngineRun {
       solid_.x.insert(solid_.x.end(), m.positions() + 3 * i, m.positions() + 3 * i + 3);
       solid_.v.insert(solid_.v.end(), m.velocities() + 3 * i, m.velocities() + 3 * i + 3);
       damage_.push_back(m.damage()[i]);
+      const double f = m.wall_fraction(i);  // d_G(x_P) reaches f once P is fully detached
+      surface_damage_.push_back(f > 0.0 ? m.surface_damage()[i] / f : 0.0);
+      pd_index_.push_back(i);
     }
+  }
+
+  // After a step to time t: the clot's surface damage (52) (normalised), the first time each wall particle's
+  // d_G(x_P) reaches 0.9 (Fig. 13(b)) and the clot's detachment time (d_G >= 0.9).
+  void track_detachment(double t) {
+    if (!pd_) return;
+    double dmax = 0.0;
+    for (double d : damage_) dmax = std::max(dmax, d);
+    MPI_Allreduce(&dmax, &max_damage_, 1, MPI_DOUBLE, MPI_MAX, app_);
+    if (!has_walls_) return;
+    clot_dg_ = pd_->clot_surface_damage();
+    for (std::size_t k = 0; k < pd_index_.size(); ++k) {
+      const std::size_t i = pd_index_[k];
+      if (detach_time_[i] < 0 && surface_damage_[cloud_.size() + k] >= detach_threshold) detach_time_[i] = t;
+    }
+    if (clot_detach_time_ < 0 && clot_dg_ >= detach_threshold) {
+      clot_detach_time_ = t;
+      if (rank_ == 0)
+        std::printf("[tfsi engine] clot detached: surface damage d_G = %.3f >= %.1f at t = %.6g s\n", clot_dg_,
+                    detach_threshold, t);
+    }
+  }
+
+  // von Mises stress of the Cauchy stress sigma = P F^T / J at every owned PD particle of solid_.
+  std::vector<double> von_mises() const {
+    std::vector<double> out(solid_.size(), 0.0);
+    if (!pd_) return out;
+    const pd::Model& m = pd_->local();
+    for (std::size_t k = 0; k < pd_index_.size(); ++k) {
+      const double* P = m.stress() + 9 * pd_index_[k];
+      const double* F = m.deformation_gradient() + 9 * pd_index_[k];
+      const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+                       F[2] * (F[3] * F[7] - F[4] * F[6]);
+      if (!(J > 0.0)) continue;
+      double sg[9];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          sg[3 * a + b] = (P[3 * a] * F[3 * b] + P[3 * a + 1] * F[3 * b + 1] + P[3 * a + 2] * F[3 * b + 2]) / J;
+      const double tr = (sg[0] + sg[4] + sg[8]) / 3.0;
+      double ss = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          const double d = sg[3 * a + b] - (a == b ? tr : 0.0);
+          ss += d * d;
+        }
+      out[cloud_.size() + k] = std::sqrt(1.5 * ss);
+    }
+    return out;
   }
 
   // Advance the deformable bodies from t to t + dt under the fluid force (32), b = rho_f (u_f - v)/dt per
@@ -280,7 +383,8 @@ class EngineRun {
       std::ofstream(dir / (cfg_.run.name + "_resolved.yaml")) << config::resolved_yaml(cfg_);
       std::ofstream csv(dir / (cfg_.run.name + "_coupling.csv"));
       csv << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells,"
-             "fluid_fx,fluid_fy,fluid_fz,solid_fx,solid_fy,solid_fz,power_fluid,power_solid,power_net,cd,cl";
+             "fluid_fx,fluid_fy,fluid_fz,solid_fx,solid_fy,solid_fz,power_fluid,power_solid,power_net,cd,cl,"
+             "pd_substeps,max_damage,surface_damage";
       for (const auto& b : cfg_.bodies) csv << "," << b.name << "_fx," << b.name << "_fy," << b.name << "_fz";
       csv << "\n";
     }
@@ -452,6 +556,8 @@ class EngineRun {
                   step, t, dt, exchanged_total_, n_particles_global_, h.solid_slip, h.solid_cells, fb[0], fb[1],
                   fb[2], fs[0], fs[1], fs[2], pf, ps, pf + ps, cd, cl);
     csv << line;
+    std::snprintf(line, sizeof line, ",%d,%.8g,%.8g", last_subcycles_, max_damage_, clot_dg_);
+    csv << line;
     for (std::size_t b = 0; b < cfg_.bodies.size(); ++b)
       for (int k = 0; k < 3; ++k) {
         std::snprintf(line, sizeof line, ",%.10g", forces.body[3 * b + k]);
@@ -476,6 +582,17 @@ class EngineRun {
     view.displacement = disp.data();
     view.damage = damage_.data();
     view.extra.push_back({"body", body.data(), 1});
+    std::vector<double> vm, detach;
+    if (pd_) {
+      vm = von_mises();
+      view.extra.push_back({"von_mises", vm.data(), 1});
+      if (has_walls_) {
+        detach.assign(solid_.size(), -1.0);
+        for (std::size_t k = 0; k < pd_index_.size(); ++k) detach[cloud_.size() + k] = detach_time_[pd_index_[k]];
+        view.extra.push_back({"surface_damage", surface_damage_.data(), 1});
+        view.extra.push_back({"detach_time", detach.data(), 1});
+      }
+    }
     writer_->write(t, step, view);
     last_output_time_ = t;
     if (output_interval_ > 0)
@@ -492,10 +609,11 @@ class EngineRun {
                   "  \"fluid_cells\": %.0f,\n  \"fluid_volume\": %.15g,\n  \"exchanged_cells\": %ld,\n"
                   "  \"particles\": %zu,\n  \"steps\": %ld,\n  \"end_time\": %.12g,\n  \"regroups\": %d,\n"
                   "  \"solid_slip_final\": %.12g,\n  \"solid_cells\": %.0f,\n  \"outputs\": %zu,\n"
+                  "  \"surface_damage_final\": %.8g,\n  \"detach_time\": %.8g,\n  \"max_damage_final\": %.8g,\n"
                   "  \"wall_s\": %.3f\n}\n",
                   cfg_.run.name.c_str(), n_fluid_, size_, totals_.cells, totals_.volume, exchanged_total_,
                   n_particles_global_, steps, h.time, regroups_, h.solid_slip, h.solid_cells,
-                  writer_->outputs_written(), wall);
+                  writer_->outputs_written(), clot_dg_, clot_detach_time_, max_damage_, wall);
     js << buf;
   }
 
@@ -511,6 +629,12 @@ class EngineRun {
   std::vector<std::int64_t> def_id_;                    // per global PD particle: its output id
   RigidCloud solid_;                                    // every particle this rank owns (see refresh_solid)
   std::vector<double> damage_;                          // point damage (16) of solid_, 0 for rigid particles
+  std::vector<double> surface_damage_;                  // d_G(x_P) (52) of solid_ over its full value, 0 off-wall
+  std::vector<std::size_t> pd_index_;                   // local PD index of solid_[cloud_.size() + k]
+  std::vector<double> detach_time_;                     // per local PD particle: d_G(x_P) >= 0.9 since (-1: not)
+  static constexpr double detach_threshold = 0.9;       // detachment criterion of Section 3.6
+  bool has_walls_ = false;                              // some deformable particle holds adhesive bonds
+  double clot_dg_ = 0, clot_detach_time_ = -1, max_damage_ = 0;
   std::vector<double> up_;                              // I_f->s[u_f] at solid_ (3 per particle)
   int last_subcycles_ = 0;
   std::size_t n_particles_global_ = 0;

@@ -42,3 +42,9 @@ add_executable(test_engine_rigid_cloud test_rigid_cloud.cpp)
 target_link_libraries(test_engine_rigid_cloud PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.rigid_cloud COMMAND test_engine_rigid_cloud)
 set_tests_properties(engine.rigid_cloud PROPERTIES LABELS engine)
+
+# --- wall anchors (engine core) ----------------------------------------------------------------------
+add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
+target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.wall_anchors COMMAND test_engine_wall_anchors)
+set_tests_properties(engine.wall_anchors PROPERTIES LABELS engine)

@@ -115,6 +115,46 @@ TEST_CASE("minimal config: defaults and derived values", "[config]") {
   CHECK(c.bodies[0].motion.frequency == 0.0);
 }
 
+TEST_CASE("clot config: walls, regions, clamp and adhesion keys", "[config]") {
+  const RunConfig c = load_run_config((kConfigs / "good" / "clot.yaml").string());
+  CHECK(c.pd.collision_radius == 0.6);
+  CHECK(c.pd.stability == 1.0);
+  REQUIRE(c.walls.size() == 1);
+  CHECK(c.walls[0].name == "tube");
+  CHECK(c.walls[0].fluid_region.type == ShapeType::Cylinder);
+  CHECK(c.walls[0].fluid_region.radius == 0.00635);
+  REQUIRE(c.walls[0].region.has_value());
+  CHECK(c.walls[0].region->max == Vec3{0.016, 0.007, 0});
+  CHECK(c.walls[0].thickness == Approx(3 * 0.001).epsilon(1e-15));  // default: the horizon
+  REQUIRE(c.bodies.size() == 1);
+  const BodySpec& b = c.bodies[0];
+  CHECK(b.material.adhesion == 2.0e5);
+  CHECK(b.material.adhesion_onset == 1.03);  // defaults: the paper's s_1a, s_2a
+  CHECK(b.material.adhesion_break == 1.05);
+  CHECK(b.material.collision() == 100 * 1.0e4);  // k_b = 100 kappa by default
+  REQUIRE(b.clamp.has_value());
+  CHECK(b.clamp->max == Vec3{0.001, 1, 1});
+  REQUIRE(b.regions.size() == 1);
+  CHECK(b.regions[0].name == "soft");
+  CHECK(b.regions[0].material.mu == 250);
+  CHECK(b.regions[0].material.beta == 2);
+  CHECK(b.regions[0].material.adhesion == 0);
+  CHECK(b.regions[0].material.collision() == 5.0e5);
+  // The resolved YAML reads back to the same walls, regions and clamp.
+  YAML::Node doc = YAML::Load(resolved_yaml(c));
+  doc.remove("derived");
+  YAML::Emitter e;
+  e << doc;
+  const RunConfig r = parse_run_config(e.c_str(), c.source_file);
+  REQUIRE(r.walls.size() == 1);
+  CHECK(r.walls[0].thickness == c.walls[0].thickness);
+  CHECK(r.walls[0].region->min == c.walls[0].region->min);
+  REQUIRE(r.bodies[0].regions.size() == 1);
+  CHECK(r.bodies[0].regions[0].material.kappa == 2.0e3);
+  CHECK(r.bodies[0].clamp->min == c.bodies[0].clamp->min);
+  CHECK(r.bodies[0].material.adhesion == 2.0e5);
+}
+
 TEST_CASE("bad-config corpus: each file fails with its expected key, a line and the message", "[config]") {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(kConfigs / "bad")) {

@@ -52,3 +52,16 @@ add_test(NAME integration.cylinder_drag.re100_coarse
                  --out ${work}/cylinder_drag --assert-cd 1.25 1.45 --assert-st 0.155 0.185)
 set_tests_properties(integration.cylinder_drag.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
                      TIMEOUT 600 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+# Paper 3.6 at coarse resolution (d_p = 0.8 mm, 5,760 cells, 5 L/min for 0.06 s): a weakly adhering clot
+# (k_a = 1 kPa) detaches and is carried downstream inside the tube (collision with the wall anchors, 50);
+# a strongly adhering one (k_a = 200 kPa) stays on the wall. Measured: k_a = 1 kPa detaches at t = 0.025 s.
+foreach(case IN ITEMS "detached;1e3" "attached;200e3")
+  list(GET case 0 expect)
+  list(GET case 1 ka)
+  add_test(NAME integration.tobin.coarse_${expect}
+           COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/tobin/tobin.py --ka ${ka} --flow 5 --dp 0.8e-3 --n 8
+                   --dx 1e-3 --courant 0.8 --t-end 0.06 --output-interval 0.02 --out ${work}/tobin_${expect}
+                   --expect ${expect})
+  set_tests_properties(integration.tobin.coarse_${expect} PROPERTIES LABELS integration RUN_SERIAL TRUE
+                       TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+endforeach()

@@ -116,6 +116,25 @@ ShapeSpec build_shape(const YAML::Node& n) {
   return s;
 }
 
+MaterialSpec build_material(const YAML::Node& m) {
+  MaterialSpec mat;
+  const std::string law = m["law"].as<std::string>();
+  mat.law = law == "neo_hookean"           ? MaterialLaw::NeoHookean
+            : law == "st_venant_kirchhoff" ? MaterialLaw::StVenantKirchhoff
+                                           : MaterialLaw::Ogden;
+  mat.mu = m["mu"].as<double>();
+  if (m["beta"]) mat.beta = m["beta"].as<double>();
+  mat.kappa = m["kappa"].as<double>();
+  mat.rho = m["rho"].as<double>();
+  if (m["damage_onset"]) mat.damage_onset = m["damage_onset"].as<double>();
+  if (m["damage_break"]) mat.damage_break = m["damage_break"].as<double>();
+  mat.adhesion = m["adhesion"].as<double>();
+  mat.adhesion_onset = m["adhesion_onset"].as<double>();
+  mat.adhesion_break = m["adhesion_break"].as<double>();
+  if (m["collision_stiffness"]) mat.collision_stiffness = m["collision_stiffness"].as<double>();
+  return mat;
+}
+
 std::string sanitize_name(const std::string& stem) {
   std::string s = stem.empty() ? std::string("run") : stem;
   for (char& c : s) {
@@ -165,6 +184,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.damping = r["pd"]["damping"].as<double>();
   c.pd.courant = r["pd"]["courant"].as<double>();
   c.pd.max_speed = r["pd"]["max_speed"].as<double>();
+  c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
+  c.pd.stability = r["pd"]["stability"].as<double>();
 
   const YAML::Node dg = r["diagnostics"];
   if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
@@ -181,17 +202,10 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
     body.name = b["name"].as<std::string>();
     const std::string kind = b["kind"].as<std::string>();
     body.kind = kind == "prescribed" ? BodyKind::Prescribed : kind == "deformable" ? BodyKind::Deformable : BodyKind::Static;
-    if (const YAML::Node m = b["material"]) {
-      const std::string law = m["law"].as<std::string>();
-      body.material.law = law == "neo_hookean" ? MaterialLaw::NeoHookean
-                          : law == "st_venant_kirchhoff" ? MaterialLaw::StVenantKirchhoff : MaterialLaw::Ogden;
-      body.material.mu = m["mu"].as<double>();
-      if (m["beta"]) body.material.beta = m["beta"].as<double>();
-      body.material.kappa = m["kappa"].as<double>();
-      body.material.rho = m["rho"].as<double>();
-      if (m["damage_onset"]) body.material.damage_onset = m["damage_onset"].as<double>();
-      if (m["damage_break"]) body.material.damage_break = m["damage_break"].as<double>();
-    }
+    if (const YAML::Node m = b["material"]) body.material = build_material(m);
+    if (const YAML::Node cl = b["clamp"]) body.clamp = build_shape(cl);
+    for (const auto& rg : b["regions"]) body.regions.push_back({rg["name"].as<std::string>(), build_shape(rg["shape"]),
+                                                                build_material(rg["material"])});
     body.shape = build_shape(b["shape"]);
     if (const YAML::Node m = b["motion"]) {
       body.motion.velocity = vec(m["velocity"]);
@@ -200,6 +214,14 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
       body.motion.phase = m["phase"].as<double>();
     }
     c.bodies.push_back(std::move(body));
+  }
+  for (const auto& w : r["walls"]) {
+    WallSpec wall;
+    wall.name = w["name"].as<std::string>();
+    wall.fluid_region = build_shape(w["fluid_region"]);
+    if (w["region"]) wall.region = build_shape(w["region"]);
+    wall.thickness = w["thickness"] ? w["thickness"].as<double>() : c.particles.horizon();
+    c.walls.push_back(std::move(wall));
   }
   return c;
 }
@@ -229,6 +251,22 @@ void emit_shape(YAML::Emitter& e, const ShapeSpec& s) {
       e << YAML::EndSeq;
       break;
   }
+  e << YAML::EndMap;
+}
+
+void emit_material(YAML::Emitter& e, const MaterialSpec& m) {
+  e << YAML::BeginMap;
+  e << YAML::Key << "law" << YAML::Value << to_string(m.law);
+  emit_num(e, "mu", m.mu);
+  if (m.law == MaterialLaw::Ogden) emit_num(e, "beta", m.beta);
+  emit_num(e, "kappa", m.kappa);
+  emit_num(e, "rho", m.rho);
+  if (m.damage_onset) emit_num(e, "damage_onset", *m.damage_onset);
+  if (m.damage_break) emit_num(e, "damage_break", *m.damage_break);
+  emit_num(e, "adhesion", m.adhesion);
+  emit_num(e, "adhesion_onset", m.adhesion_onset);
+  emit_num(e, "adhesion_break", m.adhesion_break);
+  emit_num(e, "collision_stiffness", m.collision());
   e << YAML::EndMap;
 }
 
@@ -319,6 +357,8 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "damping", c.pd.damping);
   emit_num(e, "courant", c.pd.courant);
   emit_num(e, "max_speed", c.pd.max_speed);
+  emit_num(e, "collision_radius", c.pd.collision_radius);
+  emit_num(e, "stability", c.pd.stability);
   e << YAML::EndMap;
 
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
@@ -337,20 +377,42 @@ std::string resolved_yaml(const RunConfig& c) {
       e << YAML::EndMap;
     }
     if (b.kind == BodyKind::Deformable) {
-      const MaterialSpec& m = b.material;
-      e << YAML::Key << "material" << YAML::Value << YAML::BeginMap;
-      e << YAML::Key << "law" << YAML::Value << to_string(m.law);
-      emit_num(e, "mu", m.mu);
-      if (m.law == MaterialLaw::Ogden) emit_num(e, "beta", m.beta);
-      emit_num(e, "kappa", m.kappa);
-      emit_num(e, "rho", m.rho);
-      if (m.damage_onset) emit_num(e, "damage_onset", *m.damage_onset);
-      if (m.damage_break) emit_num(e, "damage_break", *m.damage_break);
-      e << YAML::EndMap;
+      e << YAML::Key << "material" << YAML::Value;
+      emit_material(e, b.material);
+      if (b.clamp) {
+        e << YAML::Key << "clamp" << YAML::Value;
+        emit_shape(e, *b.clamp);
+      }
+      if (!b.regions.empty()) {
+        e << YAML::Key << "regions" << YAML::Value << YAML::BeginSeq;
+        for (const auto& rg : b.regions) {
+          e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << rg.name << YAML::Key << "shape" << YAML::Value;
+          emit_shape(e, rg.shape);
+          e << YAML::Key << "material" << YAML::Value;
+          emit_material(e, rg.material);
+          e << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
+      }
     }
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
+
+  if (!c.walls.empty()) {
+    e << YAML::Key << "walls" << YAML::Value << YAML::BeginSeq;
+    for (const auto& w : c.walls) {
+      e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << w.name << YAML::Key << "fluid_region" << YAML::Value;
+      emit_shape(e, w.fluid_region);
+      if (w.region) {
+        e << YAML::Key << "region" << YAML::Value;
+        emit_shape(e, *w.region);
+      }
+      emit_num(e, "thickness", w.thickness);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  }
 
   // Derived values (not read back: recomputed from the keys above).
   e << YAML::Key << "derived" << YAML::Value << YAML::BeginMap;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <map>
 #include <regex>
@@ -29,6 +30,22 @@ Entry key(std::string section, std::string name, ValueType type) {
 }
 
 using VT = ValueType;
+
+// The material keys, declared for a body's material and for each region's (heterogeneous bodies).
+void declare_material(const std::function<void(Entry)>& add, const std::string& section) {
+  add(key(section, "law", VT::String).def("ogden").one_of({"ogden", "neo_hookean", "st_venant_kirchhoff"}).doc_("ogden: first-order Ogden (45); neo_hookean: compressible neo-Hookean; st_venant_kirchhoff."));
+  add(key(section, "mu", VT::Number).required().gt(0).in("Pa").doc_("Ogden mu_c of (45) (small-strain shear modulus mu_c beta_c / 2); shear modulus for the other laws."));
+  add(key(section, "beta", VT::Number).def("2").gt(0).le(50).only_when("law", {"ogden"}).doc_("Ogden exponent beta_c of (45)."));
+  add(key(section, "kappa", VT::Number).required().gt(0).in("Pa").doc_("Bulk modulus kappa_c; also sets the stabilisation stiffness (12)."));
+  add(key(section, "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Solid density rho_s of (6)."));
+  add(key(section, "damage_onset", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s1 at which damage starts (14); give with damage_break."));
+  add(key(section, "damage_break", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s2 at which a bond breaks (14); > damage_onset."));
+
+  add(key(section, "adhesion", VT::Number).def("0").ge(0).in("Pa").doc_("Adhesive constant k_a of (46) to the anchors of `walls`; 0: no adhesive bonds, the body only collides with the wall (50)."));
+  add(key(section, "adhesion_onset", VT::Number).def("1.03").gt(1).doc_("Stretch s_1a at which adhesive bonds start to soften (49)."));
+  add(key(section, "adhesion_break", VT::Number).def("1.05").gt(1).doc_("Stretch s_2a at which an adhesive bond breaks (49); > adhesion_onset."));
+  add(key(section, "collision_stiffness", VT::Number).optional("100 * kappa (the paper's k_b)").gt(0).in("Pa").doc_("Boundary collision constant k_b of (50)."));
+}
 
 // ---- The schema, v1. One statement per key. ---------------------------------------------------
 std::vector<Entry> declare() {
@@ -81,13 +98,21 @@ std::vector<Entry> declare() {
   add(key("bodies[]", "shape", VT::Shape).required().doc_("The body's geometry (see Shapes)."));
   add(key("bodies[]", "motion", VT::Map).def("{}").only_when("kind", {"prescribed"}).doc_("Velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase)."));
 
-  add(key("bodies[].material", "law", VT::String).def("ogden").one_of({"ogden", "neo_hookean", "st_venant_kirchhoff"}).doc_("ogden: first-order Ogden (45); neo_hookean: compressible neo-Hookean; st_venant_kirchhoff."));
-  add(key("bodies[].material", "mu", VT::Number).required().gt(0).in("Pa").doc_("Ogden mu_c of (45) (small-strain shear modulus mu_c beta_c / 2); shear modulus for the other laws."));
-  add(key("bodies[].material", "beta", VT::Number).def("2").gt(0).le(50).only_when("law", {"ogden"}).doc_("Ogden exponent beta_c of (45)."));
-  add(key("bodies[].material", "kappa", VT::Number).required().gt(0).in("Pa").doc_("Bulk modulus kappa_c; also sets the stabilisation stiffness (12)."));
-  add(key("bodies[].material", "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Solid density rho_s of (6)."));
-  add(key("bodies[].material", "damage_onset", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s1 at which damage starts (14); give with damage_break."));
-  add(key("bodies[].material", "damage_break", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s2 at which a bond breaks (14); > damage_onset."));
+  declare_material(add, "bodies[].material");
+  add(key("bodies[]", "clamp", VT::Shape).optional("nothing clamped").only_when("kind", {"deformable"}).doc_("Particles of the body whose reference position lies inside this shape are clamped: held at rest with no force evaluation, keeping their bonds to the rest of the body (e.g. the clamped foot of a beam)."));
+  add(key("bodies[]", "regions", VT::MapList).optional("one material for the whole body").only_when("kind", {"deformable"}).doc_("Heterogeneous bodies: the particles whose reference position lies inside a region's shape take the region's material (a later region wins where regions overlap)."));
+  add(key("bodies[].regions[]", "name", VT::String).required().matches(kNamePattern).doc_("Region name (reported in the output and the log)."));
+  add(key("bodies[].regions[]", "shape", VT::Shape).required().doc_("Where the region's material applies (reference configuration)."));
+  add(key("bodies[].regions[]", "material", VT::Map).required().doc_("The region's material: the same keys as the body's material."));
+  declare_material(add, "bodies[].regions[].material");
+
+  add(key("", "walls", VT::MapList).optional("no walls: no anchors, no adhesion or wall collision").doc_("Walls of the fluid domain that deformable bodies adhere to (46)-(49) and collide with (50): static anchor particles on the particle lattice just outside the fluid."));
+  add(key("walls[]", "name", VT::String).required().matches(kNamePattern).doc_("Wall name."));
+  add(key("walls[]", "fluid_region", VT::Shape).required().doc_("The fluid side of the wall, e.g. the inside of a tube as a cylinder: anchors are the lattice points outside this shape within `thickness` of a lattice point inside it."));
+  add(key("walls[]", "region", VT::Shape).optional("the whole wall").doc_("Anchors are made only inside this shape (e.g. near the clot, to save memory; bodies leaving it no longer collide with the wall)."));
+  add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid_region."));
+  add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
+  add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
 
   add(key("bodies[].motion", "velocity", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Constant part of the velocity."));
   add(key("bodies[].motion", "amplitude", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Amplitude of the oscillating part."));
@@ -129,15 +154,24 @@ std::vector<Rule> declare_rules() {
                    fail_at(in["axis"], path + ".axis", "axis must be nonzero (its length is the cylinder length)");
                  }
                }});
-  r.push_back({"bodies[].material", "damage_onset and damage_break come together, onset < break.",
-               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
-                 const bool a = bool(res["damage_onset"]), b = bool(res["damage_break"]);
-                 if (a != b)
-                   fail_at(in[a ? "damage_onset" : "damage_break"], path + (a ? ".damage_onset" : ".damage_break"),
-                           "damage_onset and damage_break must be given together");
-                 if (a && !(res["damage_onset"].as<double>() < res["damage_break"].as<double>()))
-                   fail_at(in["damage_break"], path + ".damage_break", "damage_break must be greater than damage_onset");
-               }});
+  for (const char* section : {"bodies[].material", "bodies[].regions[].material"}) {
+    r.push_back({section, "damage_onset and damage_break come together, onset < break.",
+                 [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                   const bool a = bool(res["damage_onset"]), b = bool(res["damage_break"]);
+                   if (a != b)
+                     fail_at(in[a ? "damage_onset" : "damage_break"], path + (a ? ".damage_onset" : ".damage_break"),
+                             "damage_onset and damage_break must be given together");
+                   if (a && !(res["damage_onset"].as<double>() < res["damage_break"].as<double>()))
+                     fail_at(in["damage_break"], path + ".damage_break", "damage_break must be greater than damage_onset");
+                 }});
+    r.push_back({section, "adhesion_onset < adhesion_break.",
+                 [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                   if (!(res["adhesion_onset"].as<double>() < res["adhesion_break"].as<double>()))
+                     fail_at(in["adhesion_break"] ? in["adhesion_break"] : in, path + ".adhesion_break",
+                             "adhesion_break must be greater than adhesion_onset (" +
+                                 res["adhesion_onset"].as<std::string>() + ")");
+                 }});
+  }
   r.push_back({"diagnostics", "drag and lift directions are not the zero vector.",
                [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
                  for (const char* k : {"drag_direction", "lift_direction"}) {

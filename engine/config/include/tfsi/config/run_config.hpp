@@ -74,6 +74,17 @@ struct MaterialSpec {
   MaterialLaw law = MaterialLaw::Ogden;
   double mu = 0, beta = 2, kappa = 0, rho = 0;
   std::optional<double> damage_onset, damage_break;  // s1, s2 of (14); unset: no damage
+  double adhesion = 0;                       // k_a of (46); 0: no adhesion
+  double adhesion_onset = 1.03, adhesion_break = 1.05;  // s_1a, s_2a of (49)
+  std::optional<double> collision_stiffness;  // k_b of (50); unset: 100 kappa
+  double collision() const { return collision_stiffness ? *collision_stiffness : 100.0 * kappa; }
+};
+
+// A region of a heterogeneous body with its own material.
+struct RegionSpec {
+  std::string name;
+  ShapeSpec shape;
+  MaterialSpec material;
 };
 
 struct BodySpec {
@@ -82,6 +93,16 @@ struct BodySpec {
   ShapeSpec shape;
   MotionSpec motion;      // zero for static bodies
   MaterialSpec material;  // deformable bodies only
+  std::optional<ShapeSpec> clamp;   // deformable: particles inside are held at rest
+  std::vector<RegionSpec> regions;  // deformable: per-region materials (later regions win)
+};
+
+// A wall: anchors are the lattice points outside fluid_region within thickness of a point inside it.
+struct WallSpec {
+  std::string name;
+  ShapeSpec fluid_region;
+  std::optional<ShapeSpec> region;  // anchors only inside (unset: everywhere)
+  double thickness = 0;             // m; resolved (the horizon when not given)
 };
 
 struct RunSection {
@@ -130,6 +151,8 @@ struct PdSection {
   double damping = 0;    // theta of (19)-(22), 1/s
   double courant = 0.01; // particle Courant limit of the sub-cycles
   double max_speed = 100; // run-time guard, m/s
+  double collision_radius = 0.55;  // r_c / d_p of (50)
+  double stability = 0.25;         // safety factor of the elastic sub-step limit
 };
 
 // Force diagnostics; Cd and Cl (43) when both reference values are given.
@@ -152,6 +175,7 @@ struct RunConfig {
   PdSection pd;
   DiagnosticsSection diagnostics;
   std::vector<BodySpec> bodies;
+  std::vector<WallSpec> walls;
 };
 
 // Reads and validates the file; throws ConfigError on the first problem. Touches nothing on disk.

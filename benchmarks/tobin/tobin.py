@@ -1,0 +1,346 @@
+#!/usr/bin/python3
+"""Embolization of a pre-formed clot in a tube (paper Section 3.6, Tobin et al. 2023; Figs. 10 and 13).
+
+Tube of diameter D = 12.7 mm from x = -D to x = 3 D (Fig. 10(a), a = 1, b = 3), PBS (rho = 1000 kg/m^3,
+nu = 1e-6 m^2/s), uniform inflow of flow rate phi(t), outlet at p = 0, no-slip wall. The clot is the
+intersection of the tube with a cylinder across it (axis along y) whose arc has chord L = 14.2 mm and
+height H = 2.5 mm (Fig. 10(b); about 154 uL on a fine lattice against the experiment's 160 uL), on the
+wall at the bottom (z < 0) with its leading edge at x = 0. First-order Ogden (45): mu = 360 Pa, beta = 7,
+kappa = 10 kPa, neutrally buoyant. Adhesion (46)-(49) to the wall anchors (the lattice points just outside
+the tube) with s1a = 1.03, s2a = 1.05 and k_a per run; collision (50) with r_c = 0.55 d_p, k_b = 100 kappa.
+
+Flow: `ramp` is (51): 4 L/min until 0.2 s, then +0.25 L/min per 0.1 s to 5.5 L/min at 0.8 s; a number is
+a constant flow rate in L/min. Every flow starts from rest over the first `--startup` seconds (a linear
+rise; the paper states none).
+
+Outputs per run (RUN/output): <name>.h5/.xdmf (positions, velocity, damage, von Mises stress, surface
+damage d_G(x_P) and detachment time per particle), <name>_coupling.csv (d_G(t) in column surface_damage),
+and from --plot: d_G(t) (Fig. 10(d) / 13(a)), detachment time along the clot's axis (Fig. 13(b)).
+
+usage: tobin.py [--ka 60e3] [--flow ramp] [--dp 0.5e-3] [--n 16] [--t-end 1.0] [--out DIR] [--plot PREFIX]
+       tobin.py --paper --write-only --out DIR     # the paper's resolution (d_p = 0.2 mm), for big machines
+"""
+import argparse
+import json
+import math
+import os
+import shutil
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import foamcase as fc  # noqa: E402
+
+D = 12.7e-3
+R = D / 2
+X0, X1 = -D, 3 * D          # tube ends
+L_CLOT, H_CLOT = 14.2e-3, 2.5e-3
+R_CUT = (L_CLOT ** 2 / 4 + H_CLOT ** 2) / (2 * H_CLOT)  # radius of the cross cylinder (chord L, height H)
+NU, RHO = 1e-6, 1000.0
+LPM = 1e-3 / 60.0           # 1 L/min in m^3/s
+
+
+def flow_table(flow, t_end, startup):
+    """(t, phi [m^3/s]) points of the inflow; (51) for 'ramp'."""
+    if flow == "ramp":
+        pts = [(0.0, 4.0), (0.2, 4.0), (0.8, 5.5), (max(t_end, 1.0) + 1.0, 5.5)]
+    else:
+        q = float(flow)
+        pts = [(0.0, q), (max(t_end, 1.0) + 1.0, q)]
+    if startup > 0:
+        q_s = float(np.interp(startup, [p[0] for p in pts], [p[1] for p in pts]))
+        pts = [(0.0, 0.0), (startup, q_s)] + [p for p in pts if p[0] > startup]
+    return [(t, q * LPM) for t, q in pts]
+
+
+def flow_at(table, t):
+    return float(np.interp(t, [p[0] for p in table], [p[1] for p in table]))
+
+
+def tube_mesh(case, n, dx_target):
+    """O-grid tube along x: a square core (half-width R/2) and four arc blocks; n cells per quarter of the
+    circumference; three stacks along x: graded upstream, uniform dx around the clot, graded downstream."""
+    a, c = 0.5 * R, R / math.sqrt(2)
+    nr = max(3, round((R - a) / (0.5 * math.pi * R / n)))
+    xs = [X0, -3e-3, L_CLOT + 8e-3, X1]
+    nx_mid = round((xs[2] - xs[1]) / dx_target)
+    dx_mid = (xs[2] - xs[1]) / nx_mid
+    # graded stacks: first cell next to the uniform stack about dx_mid, growth up to 4x
+    nx_up, g_up = max(4, round((xs[1] - xs[0]) / (2.2 * dx_mid))), 0.25
+    nx_dn, g_dn = max(6, round((xs[3] - xs[2]) / (2.2 * dx_mid))), 4.0
+    sec = [(-a, -a), (a, -a), (a, a), (-a, a), (-c, -c), (c, -c), (c, c), (-c, c)]  # (y, z): core, outer
+    verts = []
+    for x in xs:
+        verts += [(x, y, z) for (y, z) in sec]
+    v = lambda k, i: 8 * k + i  # noqa: E731  (x station k, section point i)
+    quads = {"core": (0, 1, 2, 3), "bottom": (4, 5, 1, 0), "right": (5, 6, 2, 1), "top": (6, 7, 3, 2),
+             "left": (7, 4, 0, 3)}
+    cells = {"core": (n, n), "bottom": (n, nr), "right": (n, nr), "top": (n, nr), "left": (n, nr)}
+    blocks, arcs = [], []
+    for k, (nxk, g) in enumerate([(nx_up, g_up), (nx_mid, 1.0), (nx_dn, g_dn)]):
+        for name, q in quads.items():
+            ids = [v(k, i) for i in q] + [v(k + 1, i) for i in q]
+            c1, c2 = cells[name]
+            blocks.append(f"hex ({' '.join(map(str, ids))}) ({c1} {c2} {nxk}) simpleGrading (1 1 {g})")
+    for k, x in enumerate(xs):
+        for (i, j, (ym, zm)) in [(4, 5, (0, -R)), (5, 6, (R, 0)), (6, 7, (0, R)), (7, 4, (-R, 0))]:
+            arcs.append(f"arc {v(k, i)} {v(k, j)} ({x} {ym} {zm})")
+    outer = [(4, 5), (5, 6), (6, 7), (7, 4)]
+    wall = [f"({v(k, i)} {v(k, j)} {v(k + 1, j)} {v(k + 1, i)})" for k in range(3) for (i, j) in outer]
+    inlet = [f"({' '.join(str(v(0, i)) for i in reversed(q))})" for q in quads.values()]
+    outlet = [f"({' '.join(str(v(3, i)) for i in q)})" for q in quads.values()]
+    fc.write(f"{case}/system/blockMeshDict", fc.HEADER % ("dictionary", "blockMeshDict") + f"""
+vertices ( {' '.join(f'({x} {y} {z})' for x, y, z in verts)} );
+blocks ( {' '.join(blocks)} );
+edges ( {' '.join(arcs)} );
+boundary
+(
+    inlet {{ type patch; faces ( {' '.join(inlet)} ); }}
+    outlet {{ type patch; faces ( {' '.join(outlet)} ); }}
+    wall {{ type wall; faces ( {' '.join(wall)} ); }}
+);
+""")
+    return dict(cells=(n * n + 4 * n * nr) * (nx_up + nx_mid + nx_dn), dx_mid=dx_mid, dx_wall=0.5 * math.pi * R / n)
+
+
+def make_case(case, n, dx_target, t_end, dt, write_interval, table):
+    info = tube_mesh(case, n, dx_target)
+    fc.control_dict(case, t_end, dt, "runTime", write_interval)
+    fc.write_common(case, NU)
+    # Re = 4 phi / (pi D nu) is about 8,000 at 5 L/min: a bounded second-order convection scheme.
+    fc.write(f"{case}/system/fvSchemes", fc.HEADER % ("dictionary", "fvSchemes") + """
+ddtSchemes { default Euler; }
+gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }
+divSchemes { default none; div(phi,U) Gauss linearUpwind grad(U); div((nuEff*dev2(T(grad(U))))) Gauss linear; }
+laplacianSchemes { default Gauss linear limited corrected 0.5; }
+interpolationSchemes { default linear; }
+snGradSchemes { default limited corrected 0.5; }
+""")
+    fc.write(f"{case}/system/fvSolution", fc.HEADER % ("dictionary", "fvSolution") + """
+solvers
+{
+    p { solver GAMG; smoother GaussSeidel; tolerance 1e-7; relTol 0.01; }
+    pFinal { $p; relTol 0; }
+    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
+}
+PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 1; pRefCell 0; pRefValue 0; }
+""")
+    rows = " ".join(f"({t:.6g} {q:.8g})" for t, q in table)
+    fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""
+dimensions [0 1 -1 0 0 0 0]; internalField uniform (0 0 0);
+boundaryField
+{{
+    inlet {{ type flowRateInletVelocity; volumetricFlowRate table ( {rows} ); value uniform (0 0 0); }}
+    outlet {{ type inletOutlet; inletValue uniform (0 0 0); value uniform (0 0 0); }}
+    wall {{ type noSlip; }}
+}}
+""")
+    fc.write(f"{case}/0/p", fc.HEADER % ("volScalarField", "p") + """
+dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
+boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uniform 0; } wall { type zeroGradient; } }
+""")
+    return info
+
+
+def make_config(path, name, dp, ka, output_interval, stability, region_anchors=True):
+    # Anchors along the lower half of the tube from just upstream of the clot to the outlet: the clot
+    # adheres there and, once detached, slides along it (the upper half is out of its reach at these flow
+    # rates; drop `region` to anchor the whole wall).
+    region = (f"    region: {{type: box, min: [{-3 * dp - 1e-3}, {-R - 4 * dp}, {-R - 4 * dp}], "
+              f"max: [{X1}, {R + 4 * dp}, {-0.2 * R}]}}\n") if region_anchors else ""
+    fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
+version: 1
+run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
+fluid: {{rho: {RHO}}}
+particles: {{spacing: {dp}}}
+pd: {{damping: 0, courant: 0.01, collision_radius: 0.55, stability: {stability}}}
+coupling: {{active_margin: {max(3 * dp, 1.5e-3)}}}
+walls:
+  - name: tube
+    fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}
+{region}bodies:
+  - name: clot
+    kind: deformable
+    shape:
+      type: intersection
+      of:
+        - {{type: cylinder, base: [-1.0e-3, 0, 0], axis: [{L_CLOT + 2e-3}, 0, 0], radius: {R}}}
+        - {{type: cylinder, base: [{L_CLOT / 2}, {-R - 1e-3}, {-(R + R_CUT - H_CLOT)}], axis: [0, {D + 2e-3}, 0], radius: {R_CUT}}}
+    material: {{law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, adhesion: {ka}, adhesion_onset: 1.03,
+               adhesion_break: 1.05}}
+""")
+
+
+def read_csv(run_dir, name):
+    return np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)
+
+
+def detachment_along_axis(run_dir, name, dp):
+    """(x0, detach time) of the wall particles on the clot's mid-plane y = 0 (Fig. 13(b)), from the last output."""
+    import h5py
+    with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
+        steps = sorted(f["steps"].keys())
+        last = f["steps"][steps[-1]]
+        if "detach_time" not in last:
+            return np.zeros(0), np.zeros(0)
+        pos0 = last["position"][:] - last["displacement"][:]
+        td = last["detach_time"][:].ravel()
+        sd = last["surface_damage"][:].ravel()
+    # wall particles (they carry a surface damage field; off-wall particles never detach) nearest y = 0
+    mid = np.abs(pos0[:, 1]) < 0.51 * dp
+    lowest = {}
+    for i in np.where(mid)[0]:
+        key = round(pos0[i, 0] / dp)
+        if key not in lowest or pos0[i, 2] < pos0[lowest[key], 2]:
+            lowest[key] = i
+    idx = np.array(sorted(lowest.values(), key=lambda i: pos0[i, 0]), dtype=int)
+    return pos0[idx, 0], np.where(sd[idx] >= 0.0, td[idx], np.nan)
+
+
+def containment(run_dir, name):
+    """Largest distance of a particle from the tube axis over all outputs; mean x displacement at the end."""
+    import h5py
+    r_max, ux = 0.0, 0.0
+    with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
+        steps = sorted(f["steps"].keys())
+        for k in steps:
+            x = f["steps"][k]["position"][:]
+            r_max = max(r_max, float(np.hypot(x[:, 1], x[:, 2]).max()))
+        ux = float(f["steps"][steps[-1]]["displacement"][:, 0].mean())
+    return r_max, ux
+
+
+def run_one(a, ka, flow):
+    tag = f"ka{ka / 1e3:g}k_{flow}".replace(".", "p")
+    name = f"tobin_{tag}"
+    src = os.path.join(a.out, name + "_src")
+    shutil.rmtree(src, ignore_errors=True)
+    table = flow_table(flow, a.t_end, a.startup)
+    u_peak = 2.0 * max(q for _, q in table) / (math.pi * R * R)  # about twice the mean in the jet over the clot
+    dx_wall = 0.5 * math.pi * R / a.n
+    dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
+    dt = float(f"{dt:.2g}")
+    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table)
+    make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability)
+    run_dir = os.path.join(a.out, name)
+    if a.write_only:
+        print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
+              f"  build/bin/tfsi run {src}/case {src}/run.yaml -n N -m M -o {run_dir}")
+        return None
+    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine)
+    d = read_csv(run_dir, name)
+    d = d[d["dt"] > 0]
+    summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
+    t_det = summary["detach_time"]
+    x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
+    r_max, ux_mean = containment(run_dir, name)
+    return dict(name=name, ka=ka, flow=flow, cells=info["cells"], particles=summary["particles"], dt=dt,
+                steps=summary["steps"], t_detach=t_det, q_detach=flow_at(table, t_det) / LPM if t_det > 0 else float("nan"),
+                dg_final=summary["surface_damage_final"], wall_s=wall, cores=a.np_fluid + a.np_engine,
+                t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
+                fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
+                r_max=r_max, ux_mean=ux_mean)
+
+
+def plot(rows, prefix):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax1 = plt.subplots(figsize=(7, 4))
+    ax2 = ax1.twinx()
+    for k, r in enumerate(rows):
+        ax1.plot(r["t"], r["dg"], color=f"C{k}", label=f"k_a = {r['ka'] / 1e3:g} kPa, flow {r['flow']}")
+        ax2.plot(r["t"], r["q"], color=f"C{k}", ls=":", lw=0.8)
+    ax1.axhline(0.9, color="k", ls="--", lw=0.8, label="detachment, d_G = 0.9")
+    ax1.set_xlabel("t [s]")
+    ax1.set_ylabel("surface damage d_G (52)")
+    ax2.set_ylabel("flow rate [L/min] (dotted)")
+    ax1.set_ylim(0, 1.02)
+    ax1.legend(fontsize=7, loc="center right")
+    ax1.set_title("clot surface damage (paper Fig. 10(d), 13(a))")
+    fig.tight_layout()
+    fig.savefig(prefix + "_dG.png", dpi=90)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for k, r in enumerate(rows):
+        if len(r["x_axis"]):
+            ax.plot(r["x_axis"] * 1e3, r["t_axis"], "o-", ms=3, color=f"C{k}",
+                    label=f"k_a = {r['ka'] / 1e3:g} kPa, flow {r['flow']}")
+    ax.set_xlabel("initial x of the wall particle on y = 0 [mm] (flow: +x)")
+    ax.set_ylabel("detachment time [s]")
+    ax.set_title("detachment along the clot (paper Fig. 13(b)); missing: still attached")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(prefix + "_detach_x.png", dpi=90)
+    plt.close(fig)
+    print(f"plots: {prefix}_dG.png, {prefix}_detach_x.png")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--ka", type=float, nargs="+", default=[60e3], help="adhesive constants k_a [Pa]")
+    ap.add_argument("--flow", nargs="+", default=["ramp"], help="'ramp' (51) or constant flow rates in L/min")
+    ap.add_argument("--dp", type=float, default=0.5e-3, help="particle spacing [m] (paper: 0.2e-3)")
+    ap.add_argument("--n", type=int, default=16, help="CFD cells per quarter circumference")
+    ap.add_argument("--dx", type=float, default=0.0, help="axial CFD cell size around the clot (default d_p)")
+    ap.add_argument("--dt", type=float, default=0.0, help="time step (default from --courant)")
+    ap.add_argument("--courant", type=float, default=0.6, help="Courant number of the default time step")
+    ap.add_argument("--t-end", type=float, default=1.0)
+    ap.add_argument("--stability", type=float, default=1.0,
+                    help="pd.stability: the clot's thin edges make the default 0.25 about 20x too cautious (docs/pd.md)")
+    ap.add_argument("--startup", type=float, default=0.02, help="linear rise of the flow from rest [s]")
+    ap.add_argument("--output-interval", type=float, default=0.02)
+    ap.add_argument("--np-fluid", type=int, default=1)
+    ap.add_argument("--np-engine", type=int, default=1)
+    ap.add_argument("--paper", action="store_true", help="the paper's resolution: d_p = 0.2 mm, n = 40, dt = 5e-5")
+    ap.add_argument("--write-only", action="store_true", help="write the case and config, do not run")
+    ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "tobin"))
+    ap.add_argument("--plot", default="", help="PNG prefix")
+    ap.add_argument("--json", default="", help="write the result table as JSON")
+    ap.add_argument("--expect", choices=["detached", "attached"], default=None,
+                    help="CI: exit 1 unless every run ends detached (d_G >= 0.9) / attached (d_G < 0.5), every "
+                         "particle stayed inside the tube and the clot moved downstream")
+    a = ap.parse_args()
+    if a.paper:
+        a.dp, a.n, a.dt = 0.2e-3, 40, 5e-5
+    os.makedirs(a.out, exist_ok=True)
+    rows = []
+    print(f"{'case':22s} {'cells':>7s} {'part.':>6s} {'dt':>7s} {'steps':>6s} {'d_G end':>7s} {'t_det s':>7s} "
+          f"{'Q_det L/min':>11s} {'wall s':>7s} {'cores':>5s}", flush=True)
+    for ka in a.ka:
+        for flow in a.flow:
+            r = run_one(a, ka, flow)
+            if r is None:
+                continue
+            rows.append(r)
+            print(f"{r['name']:22s} {r['cells']:7d} {r['particles']:6d} {r['dt']:7.2g} {r['steps']:6d} "
+                  f"{r['dg_final']:7.3f} {r['t_detach']:7.3f} {r['q_detach']:11.2f} {r['wall_s']:7.1f} "
+                  f"{r['cores']:5d}", flush=True)
+    if not rows:
+        return
+    if a.plot:
+        plot(rows, a.plot)
+    if a.json:
+        keep = ("name", "ka", "flow", "cells", "particles", "dt", "steps", "t_detach", "q_detach", "dg_final",
+                "wall_s", "cores")
+        json.dump([{k: r[k] for k in keep} for r in rows], open(a.json, "w"), indent=1)
+    if a.expect:
+        bad = []
+        for r in rows:
+            if a.expect == "detached" and not r["t_detach"] > 0:
+                bad.append(f"{r['name']}: still attached at the end (d_G = {r['dg_final']:.3f})")
+            if a.expect == "attached" and not r["dg_final"] < 0.5:
+                bad.append(f"{r['name']}: d_G = {r['dg_final']:.3f} >= 0.5 (detaching)")
+            if not r["r_max"] <= R + 0.5 * a.dp:
+                bad.append(f"{r['name']}: a particle left the tube (r = {r['r_max'] * 1e3:.3f} mm > R + d_p/2)")
+            if not r["ux_mean"] > 0:
+                bad.append(f"{r['name']}: the clot did not move downstream (mean u_x = {r['ux_mean']:.3g} m)")
+        for r in rows:
+            print(f"{r['name']}: d_G end {r['dg_final']:.3f}, t_detach {r['t_detach']:.4f} s, max radius "
+                  f"{r['r_max'] * 1e3:.3f} mm (R = {R * 1e3:.3f}), mean displacement x {r['ux_mean'] * 1e3:.3f} mm")
+        print("\n".join(bad) if bad else "all bounds hold")
+        sys.exit(1 if bad else 0)
+
+if __name__ == "__main__":
+    main()
