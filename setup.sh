@@ -116,8 +116,8 @@ fi
 # ---------------------------------------------------------------- 4. the requested action
 case "$action" in
   demo)
-    say "running the main job (configs/demo) into $repo/demo-run"
-    "$build/bin/tfsi" run -n 1 -m 1 -o "$repo/demo-run" --force "$repo/configs/demo/case" "$repo/configs/demo/run.yaml"
+    say "running the main job (a coarse clot embolization, benchmarks/tobin/tobin.py --demo) into $repo/demo-run"
+    /usr/bin/python3 "$repo/benchmarks/tobin/tobin.py" --demo --out "$repo/demo-run"
     /usr/bin/python3 "$repo/engine/launcher/tfsi_post.py" "$repo/demo-run"
     ;;
   test)

@@ -61,11 +61,17 @@ functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} }}
 """)
 
 
-def run_tfsi(case, config, run_dir, np_fluid=1, np_engine=1):
-    """Runs the coupled job; returns wall seconds. Exits with the job's log tail on failure."""
+def run_tfsi(case, config, run_dir, np_fluid=1, np_engine=1, live=False):
+    """Runs the coupled job; returns wall seconds. Exits with the job's log tail on failure. live: show the
+    launcher's progress lines as they come instead of capturing them."""
     t0 = time.time()
-    p = subprocess.run([TFSI, "run", "-n", str(np_fluid), "-m", str(np_engine), "-o", run_dir, "--force", case,
-                        config], capture_output=True, text=True)
+    cmd = [TFSI, "run", "-n", str(np_fluid), "-m", str(np_engine), "-o", run_dir, "--force", case, config]
+    if live:
+        p = subprocess.run(cmd)
+        if p.returncode != 0:
+            raise SystemExit(f"{run_dir}: the coupled job failed ({p.returncode}); log: {run_dir}/log.tfsi")
+        return time.time() - t0
+    p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise SystemExit(f"{run_dir}: the coupled job failed ({p.returncode}):\n{p.stderr[-2000:]}")
     return time.time() - t0

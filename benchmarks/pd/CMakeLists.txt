@@ -6,3 +6,6 @@ if(TARGET tfsi_pd_mpi)
   add_executable(bench_pd_mpi bench_pd_mpi.cpp)
   target_link_libraries(bench_pd_mpi PRIVATE tfsi_pd_mpi MPI::MPI_C tfsi_warnings)
 endif()
+# How conservative the elastic sub-step limit is on a config's deformable body: substep_limit RUN.yaml [s ...]
+add_executable(substep_limit substep_limit.cpp)
+target_link_libraries(substep_limit PRIVATE tfsi_pd tfsi_config tfsi_warnings)

@@ -39,6 +39,7 @@ L_CLOT, H_CLOT = 14.2e-3, 2.5e-3
 R_CUT = (L_CLOT ** 2 / 4 + H_CLOT ** 2) / (2 * H_CLOT)  # radius of the cross cylinder (chord L, height H)
 NU, RHO = 1e-6, 1000.0
 LPM = 1e-3 / 60.0           # 1 L/min in m^3/s
+DEMO_KA, DEMO_T_END = 4e3, 0.2  # the main job: a weakly adhering coarse clot that embolizes within 0.2 s
 
 
 def flow_table(flow, t_end, startup):
@@ -143,7 +144,14 @@ boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uni
     return info
 
 
-def make_config(path, name, dp, ka, output_interval, stability, region_anchors=True):
+# Fig. 14: the soft, non-adhering trailing region (blue). The paper sets the stiff region's k_a = 200 kPa "such
+# that the area averaged k_a ~ 60 kPa": the stiff region holds 30 % of the wall footprint, which on this
+# geometry is x < 4.82 mm (footprint area fraction integrated on the tube wall).
+SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0}"
+X_SPLIT = 4.82e-3
+
+
+def make_config(path, name, dp, ka, output_interval, stability, hetero=False, region_anchors=True):
     # Anchors along the lower half of the tube from just upstream of the clot to the outlet: the clot
     # adheres there and, once detached, slides along it (the upper half is out of its reach at these flow
     # rates; drop `region` to anchor the whole wall).
@@ -169,7 +177,11 @@ walls:
         - {{type: cylinder, base: [{L_CLOT / 2}, {-R - 1e-3}, {-(R + R_CUT - H_CLOT)}], axis: [0, {D + 2e-3}, 0], radius: {R_CUT}}}
     material: {{law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, adhesion: {ka}, adhesion_onset: 1.03,
                adhesion_break: 1.05}}
-""")
+""" + (f"""    regions:
+      - name: soft_downstream
+        shape: {{type: box, min: [{X_SPLIT}, {-R}, {-R}], max: [{L_CLOT + 1e-3}, {R}, 0]}}
+        material: {SOFT}
+""" if hetero else ""))
 
 
 def read_csv(run_dir, name):
@@ -211,10 +223,45 @@ def containment(run_dir, name):
     return r_max, ux
 
 
+def lift_off(run_dir, name, dp):
+    """Lift-off along the clot (Fig. 15): for the particles of the lowest layer on y = 0, the first output time
+    at which the particle is more than d_p / 2 further from the wall than at t = 0. Also the particle count
+    and reference volume of each material region at the first and last output (Lagrangian: unchanged)."""
+    import h5py
+    with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
+        steps = sorted(f["steps"].keys())
+        s0 = f["steps"][steps[0]]
+        x0 = s0["position"][:][np.argsort(s0["id"][:].ravel())]
+        mid = np.where(np.abs(x0[:, 1]) < 0.51 * dp)[0]
+        gap0 = R - np.hypot(x0[:, 1], x0[:, 2])
+        low = {}
+        for i in mid:
+            key = round(x0[i, 0] / dp)
+            if key not in low or gap0[i] < gap0[low[key]]:
+                low[key] = i
+        idx = np.array(sorted(low.values(), key=lambda i: x0[i, 0]), dtype=int)
+        t_lift = np.full(len(idx), np.nan)
+        for k in steps[1:]:
+            st = f["steps"][k]
+            x = st["position"][:]
+            order = np.argsort(st["id"][:].ravel())
+            x = x[order]
+            gap = R - np.hypot(x[idx, 1], x[idx, 2])
+            up = (gap - gap0[idx] > 0.5 * dp) & np.isnan(t_lift)
+            t_lift[up] = float(st.attrs["time"])
+        regions = {}
+        for label, k in (("start", steps[0]), ("end", steps[-1])):
+            st = f["steps"][k]
+            if "region" in st:
+                reg = st["region"][:].ravel()
+                regions[label] = {int(r): int((reg == r).sum()) for r in np.unique(reg)}
+    return x0[idx, 0], t_lift, regions
+
+
 def run_one(a, ka, flow):
-    tag = f"ka{ka / 1e3:g}k_{flow}".replace(".", "p")
-    name = f"tobin_{tag}"
-    src = os.path.join(a.out, name + "_src")
+    tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
+    name = "demo" if a.demo else f"tobin_{tag}"
+    src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     table = flow_table(flow, a.t_end, a.startup)
     u_peak = 2.0 * max(q for _, q in table) / (math.pi * R * R)  # about twice the mean in the jet over the clot
@@ -222,25 +269,27 @@ def run_one(a, ka, flow):
     dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table)
-    make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability)
-    run_dir = os.path.join(a.out, name)
+    make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero)
+    run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
               f"  build/bin/tfsi run {src}/case {src}/run.yaml -n N -m M -o {run_dir}")
         return None
-    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine)
+    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine,
+                       live=a.demo)
     d = read_csv(run_dir, name)
     d = d[d["dt"] > 0]
     summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
     t_det = summary["detach_time"]
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)
+    x_lift, t_lift, regions = lift_off(run_dir, name, a.dp)
     return dict(name=name, ka=ka, flow=flow, cells=info["cells"], particles=summary["particles"], dt=dt,
                 steps=summary["steps"], t_detach=t_det, q_detach=flow_at(table, t_det) / LPM if t_det > 0 else float("nan"),
                 dg_final=summary["surface_damage_final"], wall_s=wall, cores=a.np_fluid + a.np_engine,
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
-                r_max=r_max, ux_mean=ux_mean)
+                r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, hetero=a.hetero)
 
 
 def plot(rows, prefix):
@@ -267,9 +316,13 @@ def plot(rows, prefix):
         if len(r["x_axis"]):
             ax.plot(r["x_axis"] * 1e3, r["t_axis"], "o-", ms=3, color=f"C{k}",
                     label=f"k_a = {r['ka'] / 1e3:g} kPa, flow {r['flow']}")
+    for k, r in enumerate(rows):
+        if len(r["x_lift"]):
+            ax.plot(r["x_lift"] * 1e3, r["t_lift"], "s--", ms=3, mfc="none", color=f"C{k}",
+                    label=f"lift-off, {'heterogeneous' if r['hetero'] else 'homogeneous'} k_a = {r['ka'] / 1e3:g} kPa")
     ax.set_xlabel("initial x of the wall particle on y = 0 [mm] (flow: +x)")
     ax.set_ylabel("detachment time [s]")
-    ax.set_title("detachment along the clot (paper Fig. 13(b)); missing: still attached")
+    ax.set_title("detachment (d_G >= 0.9, o) and lift-off (> d_p/2, s) along the clot", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(prefix + "_detach_x.png", dpi=90)
@@ -293,6 +346,10 @@ def main():
     ap.add_argument("--output-interval", type=float, default=0.02)
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--np-engine", type=int, default=1)
+    ap.add_argument("--hetero", action="store_true",
+                    help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
+    ap.add_argument("--demo", action="store_true",
+                    help="the main job (README): the coarse clot at 5 L/min with k_a = DEMO_KA, run into --out itself")
     ap.add_argument("--paper", action="store_true", help="the paper's resolution: d_p = 0.2 mm, n = 40, dt = 5e-5")
     ap.add_argument("--write-only", action="store_true", help="write the case and config, do not run")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "tobin"))
@@ -304,6 +361,10 @@ def main():
     a = ap.parse_args()
     if a.paper:
         a.dp, a.n, a.dt = 0.2e-3, 40, 5e-5
+    if a.demo:
+        a.ka, a.flow, a.dp, a.n, a.dx, a.courant = [DEMO_KA], ["5"], 0.8e-3, 8, 1e-3, 0.8
+        a.t_end, a.output_interval = DEMO_T_END, 0.005
+        a.plot = a.plot or os.path.join(a.out, "demo")
     os.makedirs(a.out, exist_ok=True)
     rows = []
     print(f"{'case':22s} {'cells':>7s} {'part.':>6s} {'dt':>7s} {'steps':>6s} {'d_G end':>7s} {'t_det s':>7s} "
@@ -319,6 +380,14 @@ def main():
                   f"{r['cores']:5d}", flush=True)
     if not rows:
         return
+    for r in rows:
+        if r["regions"]:
+            print(f"{r['name']}: particles per region (0: body, 1: regions[0]) at start {r['regions'].get('start')}, "
+                  f"end {r['regions'].get('end')}")
+        if len(r["x_lift"]) and np.isfinite(r["t_lift"]).any():
+            i = int(np.nanargmin(r["t_lift"]))
+            print(f"{r['name']}: first lift-off at x0 = {r['x_lift'][i] * 1e3:.2f} mm, t = {r['t_lift'][i]:.4f} s "
+                  f"(leading edge x = 0, trailing edge x = {L_CLOT * 1e3:.1f} mm)")
     if a.plot:
         plot(rows, a.plot)
     if a.json:

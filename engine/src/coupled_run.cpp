@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace tfsi::engine {
@@ -126,6 +128,7 @@ class EngineRun {
       case config::SharpeningType::None: eh.sharpening = 0; break;
     }
     eh.timeout_s = timeout_;
+    eh.solid_force = cfg_.coupling.reaction_force ? 1 : 0;
     std::snprintf(eh.run_name, sizeof eh.run_name, "%s", cfg_.run.name.c_str());
     cpl::send_to_remote_leader(inter_, app_, &eh, sizeof eh, cpl::tag_engine_hello, timeout_,
                                "the fluid (engine hello)");
@@ -195,6 +198,7 @@ class EngineRun {
     opt.stability = cfg_.pd.stability;
     pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(cfg_.bodies[def_body_[0]].material));
     pd::Model& m = pd_->local();
+    region_.assign(m.size(), 0.0);
     std::vector<std::size_t> clamped;
     for (std::size_t i = 0; i < m.size(); ++i) {
       const int body = def_body_[static_cast<std::size_t>(pd_->global_ids()[i])];
@@ -202,8 +206,12 @@ class EngineRun {
       const config::Vec3 x{m.reference_positions()[3 * i], m.reference_positions()[3 * i + 1],
                            m.reference_positions()[3 * i + 2]};
       const config::MaterialSpec* mat = &b.material;
-      for (const auto& region : b.regions)
-        if (config::contains(region.shape, x)) mat = &region.material;
+      region_[i] = 0;
+      for (std::size_t r = 0; r < b.regions.size(); ++r)
+        if (config::contains(b.regions[r].shape, x)) {
+          mat = &b.regions[r].material;
+          region_[i] = static_cast<double>(r + 1);
+        }
       m.set_material(i, material_of(*mat));
       if (b.clamp && config::contains(*b.clamp, x)) clamped.push_back(i);
     }
@@ -516,6 +524,7 @@ class EngineRun {
     std::vector<double>& up = up_;
     up.assign(3 * n, 0.0);
     transfer_.fluid_to_particles(u, solid_.x.data(), n, up.data());  // I_f->s = F' o F (41)
+    if (cfg_.coupling.reaction_force) add_internal_inertia(up);
     const double vp = std::pow(cfg_.particles.spacing, 3);
     const double scale = dt > 0 ? cfg_.fluid.rho / dt * vp : 0.0;
     std::vector<double> local(out.body.size() + 1, 0.0);
@@ -530,6 +539,21 @@ class EngineRun {
     std::copy(global.begin(), global.end() - 1, out.body.begin());
     out.power = global.back();
     return out;
+  }
+
+  // coupling.solid_force = reaction: the fluid sent u_r, whose (32) is minus the direct forcing. That forcing
+  // also accelerated the fluid inside the body with it over the last step, rho_f (v^n - v^(n-1))/dt per
+  // unit volume, which is no force of the fluid on the body (Uhlmann 2005; Kempe & Froehlich 2012, the
+  // internal-fluid term rho_f d/dt int_body u dV): adding v^n - v^(n-1) to the target of (32) removes it,
+  // and with it the added-mass instability of the uncorrected reaction at rho_s ~ rho_f.
+  void add_internal_inertia(std::vector<double>& up) {
+    for (std::size_t p = 0; p < solid_.size(); ++p) {
+      const double* v = &solid_.v[3 * p];
+      auto it = v_prev_.find(solid_.id[p]);
+      if (it != v_prev_.end())
+        for (int k = 0; k < 3; ++k) up[3 * p + k] += v[k] - it->second[k];
+      v_prev_[solid_.id[p]] = {v[0], v[1], v[2]};
+    }
   }
 
   void log_row(long step, double t, double dt, const cpl::StepHeader& h, const Forces& forces) {
@@ -582,10 +606,12 @@ class EngineRun {
     view.displacement = disp.data();
     view.damage = damage_.data();
     view.extra.push_back({"body", body.data(), 1});
-    std::vector<double> vm, detach;
+    std::vector<double> vm, detach, region(solid_.size(), 0.0);
     if (pd_) {
       vm = von_mises();
       view.extra.push_back({"von_mises", vm.data(), 1});
+      for (std::size_t k = 0; k < pd_index_.size(); ++k) region[cloud_.size() + k] = region_[pd_index_[k]];
+      view.extra.push_back({"region", region.data(), 1});
       if (has_walls_) {
         detach.assign(solid_.size(), -1.0);
         for (std::size_t k = 0; k < pd_index_.size(); ++k) detach[cloud_.size() + k] = detach_time_[pd_index_[k]];
@@ -633,9 +659,11 @@ class EngineRun {
   std::vector<std::size_t> pd_index_;                   // local PD index of solid_[cloud_.size() + k]
   std::vector<double> detach_time_;                     // per local PD particle: d_G(x_P) >= 0.9 since (-1: not)
   static constexpr double detach_threshold = 0.9;       // detachment criterion of Section 3.6
+  std::vector<double> region_;                          // per local PD particle: 0 body material, k regions[k-1]
   bool has_walls_ = false;                              // some deformable particle holds adhesive bonds
   double clot_dg_ = 0, clot_detach_time_ = -1, max_damage_ = 0;
   std::vector<double> up_;                              // I_f->s[u_f] at solid_ (3 per particle)
+  std::unordered_map<std::int64_t, std::array<double, 3>> v_prev_;  // solid_force = reaction: v at the last step
   int last_subcycles_ = 0;
   std::size_t n_particles_global_ = 0;
   std::vector<Box> announced_;

@@ -1,0 +1,70 @@
+// How conservative is the elastic sub-step limit? For the first deformable body of a run config, with its
+// first material and no fluid: random small velocities (1 mm/s), no damping, 20,000 velocity-Verlet steps
+// at dt = s * (the limit for pd.stability = 1), for several s; prints the total-energy drift. A limit that
+// is too generous shows as a blow-up (drift >> 1). Usage: substep_limit RUN.yaml [s ...]
+#include "tfsi/config/run_config.hpp"
+#include "tfsi/pd/model.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+using namespace tfsi;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: substep_limit RUN.yaml [stability ...]\n");
+    return 2;
+  }
+  const config::RunConfig cfg = config::load_run_config(argv[1]);
+  const config::BodySpec* body = nullptr;
+  for (const auto& b : cfg.bodies)
+    if (b.kind == config::BodyKind::Deformable && !body) body = &b;
+  if (!body) {
+    std::fprintf(stderr, "%s: no deformable body\n", argv[1]);
+    return 2;
+  }
+  const double dp = cfg.particles.spacing;
+  const config::Aabb bb = config::bounding_box(body->shape);
+  std::vector<double> x;
+  for (long i = std::lround(std::floor(bb.min[0] / dp - 0.5)); i <= std::lround(std::ceil(bb.max[0] / dp)); ++i)
+    for (long j = std::lround(std::floor(bb.min[1] / dp - 0.5)); j <= std::lround(std::ceil(bb.max[1] / dp)); ++j)
+      for (long k = std::lround(std::floor(bb.min[2] / dp - 0.5)); k <= std::lround(std::ceil(bb.max[2] / dp)); ++k) {
+        const config::Vec3 p{(i + 0.5) * dp, (j + 0.5) * dp, (k + 0.5) * dp};
+        if (config::contains(body->shape, p)) x.insert(x.end(), p.begin(), p.end());
+      }
+  const config::MaterialSpec& ms = body->material;
+  pd::MaterialParams m;
+  m.law = ms.law == config::MaterialLaw::NeoHookean          ? pd::Law::NeoHookean
+          : ms.law == config::MaterialLaw::StVenantKirchhoff ? pd::Law::StVenantKirchhoff
+                                                             : pd::Law::Ogden;
+  m.mu = ms.mu;
+  m.beta = ms.beta;
+  m.kappa = ms.kappa;
+  m.rho = ms.rho;
+  std::vector<double> factors;
+  for (int a = 2; a < argc; ++a) factors.push_back(std::atof(argv[a]));
+  if (factors.empty()) factors = {0.25, 1, 2, 4, 8};
+  std::printf("%s: %zu particles of %g m, horizon %g d_p\n", argv[1], x.size() / 3, dp, cfg.particles.horizon_ratio);
+  std::printf("%10s %12s %10s %14s\n", "stability", "sub-step s", "steps", "energy drift");
+  for (double s : factors) {
+    pd::Options o;
+    o.dp = dp;
+    o.horizon_factor = cfg.particles.horizon_ratio;
+    o.stability = s;
+    o.courant = 1e9;  // elastic limit only
+    pd::Model model(x, o, m);
+    std::mt19937 gen(1);
+    std::normal_distribution<double> n(0.0, 1e-3);
+    for (std::size_t i = 0; i < 3 * model.size(); ++i) model.velocities_mut()[i] = n(gen);
+    model.compute_forces();
+    const auto energy = [&] { return model.kinetic_energy() + model.strain_energy() + model.stabilisation_energy(); };
+    const double e0 = energy(), dt = model.stable_dt();
+    const int steps = 20000;
+    for (int k = 0; k < steps; ++k) model.step(dt);
+    std::printf("%10g %12.3g %10d %14.3g\n", s, dt, steps, energy() / e0 - 1.0);
+  }
+  return 0;
+}
