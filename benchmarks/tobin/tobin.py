@@ -26,6 +26,7 @@ import math
 import os
 import shutil
 import sys
+import time
 
 import numpy as np
 
@@ -39,7 +40,7 @@ L_CLOT, H_CLOT = 14.2e-3, 2.5e-3
 R_CUT = (L_CLOT ** 2 / 4 + H_CLOT ** 2) / (2 * H_CLOT)  # radius of the cross cylinder (chord L, height H)
 NU, RHO = 1e-6, 1000.0
 LPM = 1e-3 / 60.0           # 1 L/min in m^3/s
-DEMO_KA, DEMO_T_END = 4e3, 0.2  # the main job: a weakly adhering coarse clot that embolizes within 0.2 s
+DEMO_KA, DEMO_T_END = 4e3, 0.1  # the main job: a weakly adhering coarse clot that embolizes within 0.1 s
 
 
 def flow_table(flow, t_end, startup):
@@ -275,11 +276,29 @@ def run_one(a, ka, flow):
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
               f"  build/bin/tfsi run {src}/case {src}/run.yaml -n N -m M -o {run_dir}")
         return None
-    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine,
-                       live=a.demo)
+    t0 = time.time()
+    left = ""
+    try:
+        fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine,
+                    live=a.demo)
+    except SystemExit:
+        # An embolized clot that reaches the outlet ends the job (the engine's leaving-the-domain guard, exit 7):
+        # that is the natural end of the case; anything else is a failure.
+        log = open(os.path.join(run_dir, "log.tfsi")).read()
+        if "has left the fluid domain" not in log:
+            raise
+        left = log[log.index("FATAL:"):].splitlines()[0]
+        print(f"{name}: the clot left the tube: {left}", flush=True)
+    wall = time.time() - t0
     d = read_csv(run_dir, name)
     d = d[d["dt"] > 0]
-    summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
+    sfile = os.path.join(run_dir, "output", f"{name}_summary.json")
+    if os.path.exists(sfile):
+        summary = json.load(open(sfile))
+    else:  # ended by the guard: the same numbers from the per-step log
+        hit = np.where(d["surface_damage"] >= 0.9)[0]
+        summary = dict(detach_time=float(d["time"][hit[0]]) if len(hit) else -1.0, particles=int(d["particles"][0]),
+                       steps=len(d), surface_damage_final=float(d["surface_damage"][-1]))
     t_det = summary["detach_time"]
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)

@@ -64,6 +64,7 @@ class EngineRun {
       // Diagnostics of the fluid state at h.time: the fluid's forcing (in h) and the hydrodynamic force (32)
       // on the particles, from the velocities just received (a stop message carries none).
       const Forces forces = stop ? Forces(cfg_.bodies.size()) : hydrodynamic_forces(h.dt);
+      if (!stop) check_inside_fluid(step, h.time);
       log_row(step, h.time, stop ? 0.0 : h.dt, h, forces);
       if (stop) {
         acknowledge_stop();
@@ -82,6 +83,7 @@ class EngineRun {
       // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
       last_subcycles_ = advance_pd(t, dt);  // uses up_ from hydrodynamic_forces at time t
+      check_substeps(step + 1, t + dt);
       refresh_solid();
       track_detachment(t + dt);
       check_finite(step + 1, t + dt);
@@ -239,6 +241,54 @@ class EngineRun {
       std::printf("[tfsi engine] deformable: %ld clamped particles, %ld wall particles (adhesive bonds on rank 0: "
                   "%ld)\n",
                   global[0], global[1], counts[2]);
+  }
+
+  // Run-time guard: a free deformable particle with no part of its cuboid on the pMesh has left the fluid
+  // domain (through an outlet, or through a wall without anchors); also catches bodies placed outside the
+  // mesh. Checked right after a regroup could have moved the active region, when the stencil is current.
+  void check_inside_fluid(long step, double t) {
+    if (!pd_) return;
+    const pd::Model& m = pd_->local();
+    const std::size_t n0 = cloud_.size(), n = pd_index_.size();
+    coverage_.resize(n);
+    transfer_.coverage(solid_.x.data() + 3 * n0, n, coverage_.data());
+    long bad = -1;
+    for (std::size_t k = 0; k < n && bad < 0; ++k)
+      if (!m.is_prescribed(pd_index_[k]) && coverage_[k] <= 0.0) bad = static_cast<long>(k);
+    char buf[512] = "";
+    if (bad >= 0) {
+      const std::size_t q = n0 + static_cast<std::size_t>(bad);
+      std::snprintf(buf, sizeof buf,
+                    "particle %lld (body '%s') at (%.6g, %.6g, %.6g) m has left the fluid domain (no fluid cell "
+                    "under it) at step %ld, t = %.9g s; a last output was written",
+                    static_cast<long long>(solid_.id[q]), cfg_.bodies[solid_.body[q]].name.c_str(), solid_.x[3 * q],
+                    solid_.x[3 * q + 1], solid_.x[3 * q + 2], step, t);
+    }
+    fail_collectively(bad >= 0, buf, t, step, 7);
+  }
+
+  // Run-time guard: more PD sub-steps per fluid step than pd.max_substeps (a stiffening or runaway body).
+  void check_substeps(long step, double t) {
+    if (!pd_ || last_subcycles_ <= cfg_.pd.max_substeps) return;
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%d PD sub-steps in one fluid step > pd.max_substeps = %d at step %ld, t = %.9g s (sub-step %.3g s): "
+                  "the body stiffened or moves too fast for the particle Courant limit; a last output was written",
+                  last_subcycles_, cfg_.pd.max_substeps, step, t, (t > 0 ? hello_.dt : 0.0) / last_subcycles_);
+    fail_collectively(true, buf, t, step, 6);
+  }
+
+  // Ends the job from every engine rank consistently: if any rank failed, all write a last particle output,
+  // then the first failing rank aborts the whole job (both programs) with its message.
+  void fail_collectively(bool failed, const char* message, double t, long step, int code) {
+    int mine = failed ? rank_ : size_, first = size_;
+    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, app_);
+    if (first == size_) return;
+    write_output(t, step, /*final_output=*/true);
+    MPI_Barrier(app_);
+    if (rank_ == first) cpl::abort_job(side, message, code);
+    MPI_Barrier(app_);  // the abort ends this rank too
+    cpl::abort_job(side, "stopped by engine rank " + std::to_string(first), code);
   }
 
   // Run-time guards: a non-finite particle position or velocity, or a particle faster than pd.max_speed,
@@ -524,7 +574,7 @@ class EngineRun {
     std::vector<double>& up = up_;
     up.assign(3 * n, 0.0);
     transfer_.fluid_to_particles(u, solid_.x.data(), n, up.data());  // I_f->s = F' o F (41)
-    if (cfg_.coupling.reaction_force) add_internal_inertia(up);
+    if (cfg_.coupling.reaction_force) add_reaction_corrections(up);
     const double vp = std::pow(cfg_.particles.spacing, 3);
     const double scale = dt > 0 ? cfg_.fluid.rho / dt * vp : 0.0;
     std::vector<double> local(out.body.size() + 1, 0.0);
@@ -541,18 +591,32 @@ class EngineRun {
     return out;
   }
 
-  // coupling.solid_force = reaction: the fluid sent u_r, whose (32) is minus the direct forcing. That forcing
-  // also accelerated the fluid inside the body with it over the last step, rho_f (v^n - v^(n-1))/dt per
-  // unit volume, which is no force of the fluid on the body (Uhlmann 2005; Kempe & Froehlich 2012, the
-  // internal-fluid term rho_f d/dt int_body u dV): adding v^n - v^(n-1) to the target of (32) removes it,
-  // and with it the added-mass instability of the uncorrected reaction at rho_s ~ rho_f.
-  void add_internal_inertia(std::vector<double>& up) {
+  // coupling.solid_force = reaction: the fluid sent u_r, whose (32) is minus the direct forcing (Uhlmann 2005).
+  // Two corrections make it usable at rho_s ~ rho_f (the beam of Section 3.5 blew up without them):
+  //  * internal fluid: the forcing of the last step also accelerated the fluid inside the body with it,
+  //    rho_f (v^n - v^(n-1))/dt per unit volume, which is no force of the fluid on the body (Kempe & Froehlich
+  //    2012, the term rho_f d/dt int_body u dV): v^n - v^(n-1) is added to the target of (32);
+  //  * under-relaxation of the force: the target's excess over v, d = u_r - v, is relaxed in time,
+  //    d <- (1 - w) d_prev + w d with w = reaction_relaxation. Explicitly fed back, the interior pressure of a
+  //    deforming body (rAU -> 0 in fully solid cells) gives a mode that flips sign every step and grows
+  //    about 1.6 times per step (measured); relaxed, its factor is 1 - 2.6 w (-0.3 for w = 0.5; w = 0.7 was
+  //    marginal on the coarse beam). The steady force is unchanged.
+  static constexpr double reaction_relaxation = 0.5;
+
+  void add_reaction_corrections(std::vector<double>& up) {
+    const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
     for (std::size_t p = 0; p < solid_.size(); ++p) {
       const double* v = &solid_.v[3 * p];
-      auto it = v_prev_.find(solid_.id[p]);
-      if (it != v_prev_.end())
-        for (int k = 0; k < 3; ++k) up[3 * p + k] += v[k] - it->second[k];
-      v_prev_[solid_.id[p]] = {v[0], v[1], v[2]};
+      const std::int64_t id = solid_.id[p];
+      const auto prev = v_prev_.find(id);
+      std::array<double, 3>& d = d_relaxed_[id];  // zero for a particle not seen before
+      for (int k = 0; k < 3; ++k) {
+        double dk = first ? 0.0 : up[3 * p + k] - v[k];
+        if (prev != v_prev_.end()) dk += v[k] - prev->second[k];
+        d[k] = (1 - reaction_relaxation) * d[k] + reaction_relaxation * dk;
+        up[3 * p + k] = v[k] + d[k];
+      }
+      v_prev_[id] = {v[0], v[1], v[2]};
     }
   }
 
@@ -659,11 +723,13 @@ class EngineRun {
   std::vector<std::size_t> pd_index_;                   // local PD index of solid_[cloud_.size() + k]
   std::vector<double> detach_time_;                     // per local PD particle: d_G(x_P) >= 0.9 since (-1: not)
   static constexpr double detach_threshold = 0.9;       // detachment criterion of Section 3.6
+  std::vector<double> coverage_;                        // pMesh coverage of the owned PD particles
   std::vector<double> region_;                          // per local PD particle: 0 body material, k regions[k-1]
   bool has_walls_ = false;                              // some deformable particle holds adhesive bonds
   double clot_dg_ = 0, clot_detach_time_ = -1, max_damage_ = 0;
   std::vector<double> up_;                              // I_f->s[u_f] at solid_ (3 per particle)
-  std::unordered_map<std::int64_t, std::array<double, 3>> v_prev_;  // solid_force = reaction: v at the last step
+  std::unordered_map<std::int64_t, std::array<double, 3>> v_prev_;     // solid_force = reaction: v at the last step
+  std::unordered_map<std::int64_t, std::array<double, 3>> d_relaxed_;  // and the relaxed u_r - v
   int last_subcycles_ = 0;
   std::size_t n_particles_global_ = 0;
   std::vector<Box> announced_;

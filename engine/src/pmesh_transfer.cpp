@@ -67,6 +67,7 @@ void PMeshTransfer::solid_partial_sums(const double* x, const double* v, std::si
     }
 }
 
+
 }  // namespace tfsi::engine
 
 namespace tfsi::engine {
@@ -80,6 +81,17 @@ void PMeshTransfer::fluid_to_particles(const std::vector<const double*>& u, cons
     std::copy(u[f], u[f] + 3 * (offset_[f + 1] - offset_[f]), u_cells_.begin() + 3 * offset_[f]);
   const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n);
   interp::fluid_to_particles(weights_, st, u_cells_.data(), 3, out, scratch_);  // F' o F, (36), (39)
+}
+
+void PMeshTransfer::coverage(const double* x, std::size_t n, double* fraction) const {
+  std::fill(fraction, fraction + n, 0.0);
+  if (empty_ || n == 0) return;
+  const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n);
+  for (std::size_t p = 0; p < n; ++p) {
+    double v = 0.0;
+    for (std::int64_t k = st.ptr[p]; k < st.ptr[p + 1]; ++k) v += st.overlap[static_cast<std::size_t>(k)];
+    fraction[p] = st.particle_volume > 0 ? v / st.particle_volume : 0.0;
+  }
 }
 
 }  // namespace tfsi::engine

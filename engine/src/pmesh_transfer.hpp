@@ -38,6 +38,10 @@ class PMeshTransfer {
   void fluid_to_particles(const std::vector<const double*>& u_per_fluid_rank, const double* x,
                           std::size_t n_particles, double* u_particles);
 
+  // Fraction of each particle's cuboid that lies on pMesh voxels, i.e. inside the received fluid cells
+  // (0: the particle is outside the fluid domain, or outside this rank's active region).
+  void coverage(const double* x, std::size_t n_particles, double* fraction) const;
+
   std::size_t voxels() const { return pmesh_.voxel_id.size(); }
   double pmesh_volume() const { return pmesh_.volume(); }
 

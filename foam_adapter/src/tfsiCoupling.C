@@ -71,6 +71,7 @@ Foam::functionObjects::tfsiCoupling::tfsiCoupling
     sharpeningParameter_(1),
     sharpeningThreshold_(0.5),
     timeout_(600),
+    reactionForce_(false),
     lastExchange_(-1),
     regroupNext_(false),
     stopped_(false),
@@ -168,9 +169,11 @@ void Foam::functionObjects::tfsiCoupling::connect()
     sharpeningParameter_ = engine.sharpening_parameter;
     sharpeningThreshold_ = engine.sharpening_threshold;
     timeout_ = engine.timeout_s;
+    reactionForce_ = engine.solid_force == 1;
 
     Info<< "tfsiCoupling: connected to engine run '" << engine.run_name << "' on " << nEngineRanks_
-        << " rank(s), " << hello.n_fluid_ranks << " fluid rank(s)" << endl;
+        << " rank(s), " << hello.n_fluid_ranks << " fluid rank(s), solid force "
+        << (reactionForce_ ? "reaction" : "slip") << endl;
 }
 
 
@@ -276,8 +279,9 @@ void Foam::functionObjects::tfsiCoupling::exchange()
 
     if (regroupNext_) regroup();
 
-    const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
     cpl::StepHeader h = header(static_cast<int>(cpl::Command::step));
+    const tmp<vectorField> tu = sentVelocity();
+    const vectorField& u = tu();
 
     std::vector<std::vector<double>> sends(nEngineRanks_), recvs(nEngineRanks_);
     for (int e = 0; e < nEngineRanks_; ++e)
@@ -290,7 +294,7 @@ void Foam::functionObjects::tfsiCoupling::exchange()
         s.reserve(cpl::header_size + cpl::velocity_stride*list.size());
         for (const label i : list)
         {
-            s.insert(s.end(), {U[i].x(), U[i].y(), U[i].z()});
+            s.insert(s.end(), {u[i].x(), u[i].y(), u[i].z()});
         }
         recvs[e].resize(cpl::header_size + cpl::solid_stride*list.size());
     }
@@ -330,6 +334,30 @@ void Foam::functionObjects::tfsiCoupling::exchange()
     alpha.correctBoundaryConditions();
     g.correctBoundaryConditions();
     Us.correctBoundaryConditions();
+}
+
+
+Foam::tmp<Foam::vectorField> Foam::functionObjects::tfsiCoupling::sentVelocity() const
+{
+    const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
+    tmp<vectorField> tu(new vectorField(U.primitiveField()));
+    if (!reactionForce_) return tu;
+    // The forcing put f_i = c_i (U_s - U) (per unit density) into the fluid of cell i. The engine's (32),
+    // rho (I_f->s[u] - v)/dt, summed over the particles in the cell gives rho alpha V (u - U_s)/dt (F' o F
+    // and B o B' are conservative on the aligned pMesh), so u_r = U_s + c dt (U - U_s)/alpha makes the
+    // particles feel minus the forcing, -rho f V: Uhlmann's (2005) force on the body. Cells without solid
+    // or not forced yet (before the first solve) send U.
+    const volScalarField& alpha = mesh_.lookupObject<volScalarField>("alpha_s");
+    const volScalarField& c = mesh_.lookupObject<volScalarField>("tfsi_c");
+    const volVectorField& Us = mesh_.lookupObject<volVectorField>("U_s");
+    const scalar dt = mesh_.time().deltaTValue();
+    vectorField& u = tu.ref();
+    forAll(u, i)
+    {
+        if (alpha[i] <= SMALL || c[i] <= 0) continue;
+        u[i] = Us[i] + (c[i]*dt/alpha[i])*(U[i] - Us[i]);
+    }
+    return tu;
 }
 
 

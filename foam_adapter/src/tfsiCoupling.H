@@ -68,6 +68,7 @@ class tfsiCoupling
         scalar sharpeningParameter_;
         scalar sharpeningThreshold_;
         scalar timeout_;
+        bool reactionForce_;   // coupling.solid_force: reaction (send u_r instead of U)
 
         //- Local cell lists per engine rank (cells overlapping that rank's active box)
         std::vector<std::vector<label>> cellLists_;
@@ -97,6 +98,10 @@ class tfsiCoupling
         void exchange();
         void stop();
         void measureForcing();
+
+        //- What the engine's (32) reads per cell: U, or with solid_force = reaction the velocity u_r whose
+        //  (32) over the solid part of the cell is minus the direct forcing there (docs/architecture.md)
+        tmp<vectorField> sentVelocity() const;
 
         //- Header of a step or stop message about the current time
         tfsi::coupling::StepHeader header(const int command) const;

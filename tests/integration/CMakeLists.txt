@@ -25,6 +25,7 @@ foreach(side engine fluid)
   add_test(NAME integration.failure.${side}_killed
            COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/kill kill --side ${side})
 endforeach()
+add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/guards guards)
 add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/bad badconfig)
 get_property(itests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${itests} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

@@ -194,6 +194,36 @@ def scenario_deformable_transport(tfsi, work):
           "every particle stays inside the cavity")
 
 
+def scenario_guards(tfsi, work):
+    """Run-time guards end the job with the reason, non-zero on both programs, and leave a readable last
+    output: a deformable body that pokes out of the fluid mesh, and a PD sub-step count above pd.max_substeps."""
+    import yaml
+    base = yaml.safe_load(open(os.path.join(REPO, "configs", "skeleton", "deformable.yaml")))
+    cases = {
+        "outside": ({"bodies": [dict(base["bodies"][0], shape={"type": "box", "min": [0.95, 0.5, 0.0],
+                                                                 "max": [1.05, 0.6, 0.025]})]},
+                    "has left the fluid domain"),
+        "substeps": ({"pd": dict(base.get("pd", {}), max_substeps=1)}, "pd.max_substeps = 1"),
+    }
+    for name, (change, reason) in cases.items():
+        cfg = dict(base, **change)
+        cfg["run"] = dict(base["run"], name=name)
+        path = os.path.join(work, f"{name}.yaml")
+        os.makedirs(work, exist_ok=True)
+        yaml.safe_dump(cfg, open(path, "w"))
+        out = os.path.join(work, name)
+        p, wall = launch(tfsi, out, 1, 1, config=path)
+        log = open(os.path.join(out, "log.tfsi")).read()
+        print(f"guard {name}: status {p.returncode}, {wall:.1f} s")
+        check(p.returncode != 0, f"guard {name}: non-zero status ({p.returncode})")
+        check(wall < 60, f"guard {name}: the job ends promptly ({wall:.1f} s)")
+        check(reason in log and "FATAL" in log, f"guard {name}: the log names the reason ('{reason}')")
+        with h5py.File(os.path.join(out, "output", f"{name}.h5"), "r") as f:
+            steps = sorted(f["steps"].keys())
+            check(len(steps) >= 1 and f["steps"][steps[-1]]["position"].shape[0] > 0,
+                  f"guard {name}: the particle output is readable ({len(steps)} outputs)")
+
+
 def scenario_fail(tfsi, work, who):
     out = os.path.join(work, "fail_" + who)
     var = {"engine": "TFSI_FAULT_ENGINE_STEP", "fluid": "TFSI_FAULT_FLUID_STEP"}[who]
@@ -268,7 +298,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport"])
+    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport",
+                                         "guards"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
     ap.add_argument("-n", type=int, default=2)
@@ -286,6 +317,8 @@ def main():
         scenario_deformable(a.tfsi, a.work)
     elif a.scenario == "transport":
         scenario_deformable_transport(a.tfsi, a.work)
+    elif a.scenario == "guards":
+        scenario_guards(a.tfsi, a.work)
     elif a.scenario == "fail":
         scenario_fail(a.tfsi, a.work, a.side)
     elif a.scenario == "kill":

@@ -167,6 +167,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
 
   const YAML::Node coupling = r["coupling"];
   c.coupling.timeout_s = coupling["timeout_s"].as<double>();
+  c.coupling.reaction_force = coupling["solid_force"].as<std::string>() == "reaction";
   c.coupling.active_margin_derived = !coupling["active_margin"];
   c.coupling.active_margin =
       c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
@@ -186,6 +187,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.max_speed = r["pd"]["max_speed"].as<double>();
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
+  c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
 
   const YAML::Node dg = r["diagnostics"];
   if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
@@ -320,6 +322,7 @@ std::string resolved_yaml(const RunConfig& c) {
   e << YAML::Key << "coupling" << YAML::Value << YAML::BeginMap;
   emit_num(e, "timeout_s", c.coupling.timeout_s);
   emit_num(e, "active_margin", c.coupling.active_margin);
+  e << YAML::Key << "solid_force" << YAML::Value << (c.coupling.reaction_force ? "reaction" : "slip");
   e << YAML::EndMap;
 
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;
@@ -359,6 +362,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "max_speed", c.pd.max_speed);
   emit_num(e, "collision_radius", c.pd.collision_radius);
   emit_num(e, "stability", c.pd.stability);
+  e << YAML::Key << "max_substeps" << YAML::Value << c.pd.max_substeps;
   e << YAML::EndMap;
 
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;

@@ -72,6 +72,7 @@ std::vector<Entry> declare() {
 
   add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));
   add(key("coupling", "active_margin", VT::Number).optional("2 * particles.spacing").ge(0).in("m").doc_("Margin around the bodies' bounding boxes inside which CFD cells take part in the coupling."));
+  add(key("coupling", "solid_force", VT::String).def("slip").one_of({"slip", "reaction"}).doc_("Fluid force (32) on the particles: slip: from the forced fluid velocity (only the slip in partly covered cells acts); reaction: minus the direct forcing (Uhlmann), less the inertia of the fluid inside the body (Kempe & Froehlich), under-relaxed by 0.5; use with gMax 0.99 in the tfsiDirectForcing fvOption (docs/architecture.md, Forcing)."));
 
   add(key("fluid", "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Fluid density rho_f (eqs. 32, 43)."));
 
@@ -111,6 +112,7 @@ std::vector<Entry> declare() {
   add(key("walls[]", "fluid_region", VT::Shape).required().doc_("The fluid side of the wall, e.g. the inside of a tube as a cylinder: anchors are the lattice points outside this shape within `thickness` of a lattice point inside it."));
   add(key("walls[]", "region", VT::Shape).optional("the whole wall").doc_("Anchors are made only inside this shape (e.g. near the clot, to save memory; bodies leaving it no longer collide with the wall)."));
   add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid_region."));
+  add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
   add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
 

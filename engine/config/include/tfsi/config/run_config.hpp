@@ -116,6 +116,7 @@ struct CouplingSection {
   double timeout_s = 600.0;
   double active_margin = 0.0;          // m; resolved (2 * particles.spacing when not given)
   bool active_margin_derived = false;  // true when the default rule filled it in
+  bool reaction_force = false;         // solid_force: reaction (true) or slip (false, the default)
 };
 
 struct FluidSection {
@@ -153,6 +154,7 @@ struct PdSection {
   double max_speed = 100; // run-time guard, m/s
   double collision_radius = 0.55;  // r_c / d_p of (50)
   double stability = 0.25;         // safety factor of the elastic sub-step limit
+  int max_substeps = 100000;       // run-time guard on the sub-steps per fluid step
 };
 
 // Force diagnostics; Cd and Cl (43) when both reference values are given.

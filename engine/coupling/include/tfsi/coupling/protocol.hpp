@@ -10,8 +10,9 @@
 //   regroup    engine ranks -> all fluid ranks: their active boxes (one per body they hold); fluid ranks ->
 //              engine ranks: the geometry (centre, volume, bounding box) of the cells overlapping any of
 //              that engine rank's boxes;
-//   step       fluid -> engine: header + u of the listed cells; engine -> fluid: header + for the same
-//              cells the numerators of B (37) applied to B'(1) and B'(v) of the rank's own particles,
+//   step       fluid -> engine: header + u of the listed cells (EngineHello::solid_force = 1: the reaction
+//              velocity u_r of tfsiCoupling, whose (32) gives minus the direct forcing); engine -> fluid:
+//              header + for the same cells the numerators of B (37) applied to B'(1) and B'(v) of the rank's own particles,
 //              and the denominator sum_j w_ij of its pMesh; the fluid adds the numerators of all engine
 //              ranks and divides by the largest denominator (a rank whose cells do not surround cell i
 //              sees fewer pMesh voxels there, never more);
@@ -30,7 +31,7 @@
 
 namespace tfsi::coupling {
 
-constexpr int protocol_version = 2;
+constexpr int protocol_version = 3;
 constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
 constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 
@@ -58,7 +59,7 @@ struct EngineHello {
   std::int32_t version = protocol_version;
   std::int32_t n_engine_ranks = 0;
   std::int32_t sharpening = 0;  // 0 none, 1 power (alpha^p), 2 tanh
-  std::int32_t pad = 0;
+  std::int32_t solid_force = 0;  // coupling.solid_force: 0 slip (fluid sends u), 1 reaction (fluid sends u_r)
   double sharpening_parameter = 1;  // exponent m (power) or width l_w (tanh), eq. (58)
   double sharpening_threshold = 0.5;  // alpha_t (tanh), eq. (58)
   double timeout_s = 600;
