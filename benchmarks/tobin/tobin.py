@@ -106,10 +106,13 @@ boundary
     return dict(cells=(n * n + 4 * n * nr) * (nx_up + nx_mid + nx_dn), dx_mid=dx_mid, dx_wall=0.5 * math.pi * R / n)
 
 
-def make_case(case, n, dx_target, t_end, dt, write_interval, table):
+def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None):
     info = tube_mesh(case, n, dx_target)
     fc.control_dict(case, t_end, dt, "runTime", write_interval)
     fc.write_common(case, NU)
+    if gmax is not None:
+        fc.write(f"{case}/constant/fvOptions", fc.HEADER % ("dictionary", "fvOptions") +
+                 f'tfsiForcing {{ type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); gMax {gmax}; }}\n')
     # Re = 4 phi / (pi D nu) is about 8,000 at 5 L/min: a bounded second-order convection scheme.
     fc.write(f"{case}/system/fvSchemes", fc.HEADER % ("dictionary", "fvSchemes") + """
 ddtSchemes { default Euler; }
@@ -152,7 +155,8 @@ SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0}"
 X_SPLIT = 4.82e-3
 
 
-def make_config(path, name, dp, ka, output_interval, stability, hetero=False, region_anchors=True):
+def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="slip",
+                region_anchors=True):
     # Anchors along the lower half of the tube from just upstream of the clot to the outlet: the clot
     # adheres there and, once detached, slides along it (the upper half is out of its reach at these flow
     # rates; drop `region` to anchor the whole wall).
@@ -164,7 +168,7 @@ run: {{name: {name}, output_dir: output, progress: plain, output_interval: {outp
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
 pd: {{damping: 0, courant: 0.01, collision_radius: 0.55, stability: {stability}}}
-coupling: {{active_margin: {max(3 * dp, 1.5e-3)}}}
+coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
 walls:
   - name: tube
     fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}
@@ -261,6 +265,8 @@ def lift_off(run_dir, name, dp):
 
 def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
+    if a.solid_force != "slip":
+        tag += f"_{a.solid_force}"
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -269,8 +275,9 @@ def run_one(a, ka, flow):
     dx_wall = 0.5 * math.pi * R / a.n
     dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
     dt = float(f"{dt:.2g}")
-    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table)
-    make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero)
+    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
+    make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
+                a.solid_force)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -365,6 +372,9 @@ def main():
     ap.add_argument("--output-interval", type=float, default=0.02)
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--np-engine", type=int, default=1)
+    ap.add_argument("--solid-force", choices=["slip", "reaction"], default="slip",
+                    help="coupling.solid_force (docs/architecture.md); reaction needs --gmax 0.9")
+    ap.add_argument("--gmax", type=float, default=None, help="gMax of the forcing fvOption (default 1 - 1e-6)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
     ap.add_argument("--demo", action="store_true",
