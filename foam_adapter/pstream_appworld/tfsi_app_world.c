@@ -4,6 +4,8 @@
 #define TFSI_APP_WORLD_IMPL 1
 #include "tfsi_app_world.h"
 
+#include <stdlib.h>
+
 static MPI_Comm app_world = MPI_COMM_NULL;
 
 MPI_Comm tfsi_app_world(void)
@@ -18,7 +20,11 @@ MPI_Comm tfsi_app_world(void)
         int found = 0, rank = 0;
         MPI_Comm_get_attr(MPI_COMM_WORLD, MPI_APPNUM, &appnum, &found);
         MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-        MPI_Comm_split(MPI_COMM_WORLD, found ? *appnum : 0, rank, &app_world);
+        int colour = found ? *appnum : 0;
+        /* Launchers without MPMD application contexts (srun --multi-prog) set TFSI_APPNUM per rank. */
+        const char* env = getenv("TFSI_APPNUM");
+        if (env) colour = atoi(env);
+        MPI_Comm_split(MPI_COMM_WORLD, colour, rank, &app_world);
     }
     return app_world;
 }

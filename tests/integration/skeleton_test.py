@@ -40,9 +40,9 @@ def check(cond, what):
         failures.append(what)
 
 
-def launch(tfsi, out, nf, nm, case=CASE, config=CONFIG, env=None, timeout=300):
+def launch(tfsi, out, nf, nm, case=CASE, config=CONFIG, env=None, timeout=300, extra=()):
     shutil.rmtree(out, ignore_errors=True)
-    cmd = [tfsi, "run", "-n", str(nf), "-m", str(nm), "-o", out, "--timeout", str(timeout), case, config]
+    cmd = [tfsi, "run", "-n", str(nf), "-m", str(nm), "-o", out, "--timeout", str(timeout), *extra, case, config]
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **(env or {})})
     return p, time.time() - t0
@@ -224,6 +224,29 @@ def scenario_guards(tfsi, work):
                   f"guard {name}: the particle output is readable ({len(steps)} outputs)")
 
 
+def scenario_cluster(tfsi, work):
+    """The launches of docs/cluster.md on one machine: an MPI hostfile, and the single-application form that
+    srun --multi-prog uses (TFSI_APPNUM instead of MPMD contexts). Both give the MPMD run's fluid field bit
+    for bit (N = 2 fluid ranks, M = 2 engine ranks)."""
+    hostfile = os.path.join(work, "hosts.txt")
+    os.makedirs(work, exist_ok=True)
+    open(hostfile, "w").write("localhost slots=8\n")
+    fields = {}
+    for name, extra in (("mpmd", ()), ("hostfile", ("--hostfile", hostfile)), ("multi_prog", ("--multi-prog",))):
+        out = os.path.join(work, name)
+        p, wall = launch(tfsi, out, 2, 2, extra=extra)
+        print(f"cluster {name}: status {p.returncode}, {wall:.1f} s")
+        check(p.returncode == 0, f"cluster {name}: the job exits 0 ({p.stderr.strip()[-300:]})")
+        if p.returncode != 0:
+            return
+        fields[name] = final_velocity(out, 2)
+    check(os.path.exists(os.path.join(work, "multi_prog", "multi-prog.conf")),
+          "the multi-prog launch leaves its srun --multi-prog file")
+    for name in ("hostfile", "multi_prog"):
+        d = np.abs(fields[name] - fields["mpmd"]).max()
+        check(d == 0.0, f"cluster {name}: the fluid velocity equals the MPMD run's bit for bit (max diff {d:.3g})")
+
+
 def scenario_fail(tfsi, work, who):
     out = os.path.join(work, "fail_" + who)
     var = {"engine": "TFSI_FAULT_ENGINE_STEP", "fluid": "TFSI_FAULT_FLUID_STEP"}[who]
@@ -299,7 +322,7 @@ def main():
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport",
-                                         "guards"])
+                                         "guards", "cluster"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
     ap.add_argument("-n", type=int, default=2)
@@ -317,6 +340,8 @@ def main():
         scenario_deformable(a.tfsi, a.work)
     elif a.scenario == "transport":
         scenario_deformable_transport(a.tfsi, a.work)
+    elif a.scenario == "cluster":
+        scenario_cluster(a.tfsi, a.work)
     elif a.scenario == "guards":
         scenario_guards(a.tfsi, a.work)
     elif a.scenario == "fail":

@@ -33,8 +33,12 @@ MPI_Comm split_app_world() {
   int found = 0, rank = 0;
   MPI_Comm_get_attr(MPI_COMM_WORLD, MPI_APPNUM, &appnum, &found);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  // Launchers without MPMD application contexts (srun --multi-prog, one mpirun of a wrapper) set
+  // TFSI_APPNUM per rank instead; it wins over MPI_APPNUM (docs/cluster.md).
+  int colour = found ? *appnum : 0;
+  if (const char* env = std::getenv("TFSI_APPNUM")) colour = std::atoi(env);
   MPI_Comm app = MPI_COMM_NULL;
-  MPI_Comm_split(MPI_COMM_WORLD, found ? *appnum : 0, rank, &app);
+  MPI_Comm_split(MPI_COMM_WORLD, colour, rank, &app);
   return app;
 }
 
