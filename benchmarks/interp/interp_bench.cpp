@@ -4,6 +4,7 @@
 //   tfsi_interp_bench CASE_DIR [N_pMesh = 1000000] [repeats = 5]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,28 +22,59 @@ namespace {
 
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
+// The machine is shared: other jobs preempt this one in the middle of a 5-50 ms kernel. Timings are
+// therefore the best over the repeats of this thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which leaves out
+// the time spent descheduled but keeps cache and memory-bandwidth contention. TFSI_BENCH_WALL=1 uses
+// wall-clock time instead.
+double now_s() {
+  static const bool wall = std::getenv("TFSI_BENCH_WALL") != nullptr;
+  if (wall) return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 template <class Fn>
 double best_of(int repeats, Fn&& fn) {
   double best = 1e300;
   for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
+    const double t0 = now_s();
     fn();
-    best = std::min(best, seconds(t0, Clock::now()));
+    best = std::min(best, now_s() - t0);
   }
   return best;
 }
 
-// Copy bytes/2 from one buffer to another: the copy reads and writes `bytes` in all.
-double copy_time(std::size_t bytes, int repeats) {
-  const std::size_t half = bytes / 2;
-  std::vector<char> a(half, 1), b(half, 0);
-  volatile char sink = 0;
-  std::memcpy(b.data(), a.data(), half);  // warm up
-  const double t = best_of(std::max(repeats, 10), [&] {
-    std::memcpy(b.data(), a.data(), half);
-    sink = sink + b[half / 2];
-  });
-  return t;
+// A memcpy of bytes/2 from one buffer to another: it reads and writes `bytes` in all.
+struct Copy {
+  std::vector<char> a, b;
+  explicit Copy(std::size_t bytes) : a(bytes / 2, 1), b(bytes / 2, 0) { run(); }
+  void run() {
+    static volatile char sink = 0;
+    std::memcpy(b.data(), a.data(), a.size());
+    sink = sink + b[b.size() / 2];
+  }
+};
+
+// An operator and the copy of its bytes, timed alternately (op, copy, op, copy, ...) so that both see
+// the same load of the shared machine; the best of each.
+struct Paired {
+  double op = 1e300, copy = 1e300;
+};
+template <class Fn>
+Paired paired(int repeats, std::size_t bytes, Fn&& fn) {
+  Copy c(bytes);
+  Paired p;
+  fn();  // warm up
+  for (int r = 0; r < std::max(repeats, 10); ++r) {
+    double t0 = now_s();
+    fn();
+    p.op = std::min(p.op, now_s() - t0);
+    t0 = now_s();
+    c.run();
+    p.copy = std::min(p.copy, now_s() - t0);
+  }
+  return p;
 }
 
 }  // namespace
@@ -68,14 +100,14 @@ int main(int argc, char** argv) {
   PMesh pm;
   MeshWeights w;
   double t_pmesh = 1e300, t_weights = 1e300;
-  for (int r = 0; r < std::max(1, repeats / 2); ++r) {
-    const auto t0 = Clock::now();
+  for (int r = 0; r < std::max(1, (repeats + 1) / 2); ++r) {
+    const double t0 = now_s();
     pm = build_pmesh(lattice, cells);
-    const auto t1 = Clock::now();
+    const double t1 = now_s();
     w = build_weights(pm, cells);
-    const auto t2 = Clock::now();
-    t_pmesh = std::min(t_pmesh, seconds(t0, t1));
-    t_weights = std::min(t_weights, seconds(t1, t2));
+    const double t2 = now_s();
+    t_pmesh = std::min(t_pmesh, t1 - t0);
+    t_weights = std::min(t_weights, t2 - t1);
   }
 
   std::string name = argv[1];
@@ -86,24 +118,39 @@ int main(int argc, char** argv) {
   std::printf("%-8s t_pmesh %.3f s  t_w %.3f s  t_pmesh+t_w %.3f s\n", name.c_str(), t_pmesh, t_weights,
               t_pmesh + t_weights);
 
-  struct Op { double tf = 0, cf = 0, tb = 0, cb = 0; };
-  auto time_ops = [&](const MeshWeights& ww, const char* label) {
+  // tf: apply_F as built (its scalar form chosen by WeightOptions::ScalarF::automatic); tf_gather and
+  // tf_scatter: the scalar F forced to each form (same weights, same result to round-off).
+  struct Op { double tf = 0, cf = 0, tb = 0, cb = 0, tf_gather = 0, tf_scatter = 0; };
+  auto time_ops = [&](MeshWeights& ww, const char* label) {
     Op scalar;
     for (int ncomp : {1, 3}) {
       std::vector<double> phi(cells.n * std::size_t(ncomp)), psi(std::size_t(pm.size()) * std::size_t(ncomp));
       for (std::size_t i = 0; i < phi.size(); ++i) phi[i] = double(i % 97) * 0.01;
-      const double tf = best_of(repeats, [&] { apply_F(ww, phi.data(), ncomp, psi.data()); });
-      const double tb = best_of(repeats, [&] { apply_B(ww, psi.data(), ncomp, phi.data()); });
       const std::size_t nnz = std::size_t(ww.nnz());
       // Bytes streamed: row pointers, column indices, weights, input field (once), output field.
       const std::size_t fields = 8 * std::size_t(ncomp) * (cells.n + std::size_t(pm.size()));
       const std::size_t bytes_f = 8 * (std::size_t(pm.size()) + 1) + 12 * nnz + fields;
       const std::size_t bytes_b = 8 * (cells.n + 1) + 12 * nnz + fields;
-      const double cf = copy_time(bytes_f, repeats), cb = copy_time(bytes_b, repeats);
+      const Paired pf = paired(repeats, bytes_f, [&] { apply_F(ww, phi.data(), ncomp, psi.data()); });
+      const Paired pb = paired(repeats, bytes_b, [&] { apply_B(ww, psi.data(), ncomp, phi.data()); });
+      const double tf = pf.op, cf = pf.copy, tb = pb.op, cb = pb.copy;
       std::printf("%-8s %-8s ncomp %d  t_f %.4f s (copy %.4f s, ratio %.2f)  t_b %.4f s (copy %.4f s, ratio %.2f)  [%.0f, %.0f MB]\n",
                   name.c_str(), label, ncomp, tf, cf, tf / cf, tb, cb, tb / cb, double(bytes_f) * 1e-6,
                   double(bytes_b) * 1e-6);
-      if (ncomp == 1) scalar = Op{tf, cf, tb, cb};
+      if (ncomp == 1) {
+        scalar = Op{tf, cf, tb, cb, 0, 0};
+        const bool as_built = ww.scalar_F_by_scatter;
+        ww.scalar_F_by_scatter = false;
+        const Paired g = paired(repeats, bytes_f, [&] { apply_F(ww, phi.data(), 1, psi.data()); });
+        ww.scalar_F_by_scatter = true;
+        const Paired sc = paired(repeats, bytes_f, [&] { apply_F(ww, phi.data(), 1, psi.data()); });
+        ww.scalar_F_by_scatter = as_built;
+        scalar.tf_gather = g.op / g.copy * cf;  // expressed against this row's copy time
+        scalar.tf_scatter = sc.op / sc.copy * cf;
+        std::printf("%-8s %-8s ncomp 1  scalar F by voxel rows (gather) %.4f s (ratio %.2f), by cell rows (slab scatter) "
+                    "%.4f s (ratio %.2f); as built: %s\n",
+                    name.c_str(), label, g.op, g.op / g.copy, sc.op, sc.op / sc.copy, as_built ? "scatter" : "gather");
+      }
     }
     return scalar;
   };
@@ -127,7 +174,7 @@ int main(int argc, char** argv) {
         g2.bbox_max[3 * k + a] = geo.bbox_max[3 * c + a];
       }
     }
-    const MeshWeights w2 = build_weights(pm, g2.view());
+    MeshWeights w2 = build_weights(pm, g2.view());
     sorted = time_ops(w2, "sorted");
   }
   // Two engine ranks, each owning half of the lattice along x and receiving the cells whose bounding
@@ -156,14 +203,14 @@ int main(int argc, char** argv) {
       MeshWeights wp;
       double tb = 1e300;
       for (int k = 0; k < std::max(1, repeats / 2); ++k) {
-        const auto t0 = Clock::now();
+        const double t0 = now_s();
         part = build_pmesh(lattice, g.view(), box);
         wp = build_weights(part, g.view());
-        tb = std::min(tb, seconds(t0, Clock::now()));
+        tb = std::min(tb, now_s() - t0);
       }
       std::vector<double> phi(g.volume.size(), 0.5), psi(std::size_t(part.size()));
       const double tf = best_of(repeats, [&] { apply_F(wp, phi.data(), 1, psi.data()); });
-      const double tbb = best_of(repeats, [&] { apply_B(wp, psi.data(), 1, phi.data()); });
+      const double tbb = best_of(repeats, [&] { apply_B(wp, psi.data(), 1, phi.data()); });  // np = 2: no copy
       std::printf("%-8s rank %d of 2: %zu cells, %d voxels, t_pmesh+t_w %.3f s, t_f %.4f s, t_b %.4f s\n", name.c_str(), r,
                   g.volume.size(), part.size(), tb, tf, tbb);
       r2_build = std::max(r2_build, tb);
@@ -172,8 +219,9 @@ int main(int argc, char** argv) {
     }
   }
   // One machine-readable line for run_interp_benchmarks.sh.
-  std::printf("ROW %s %zu %zu %d %.4f %.4f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.4f %.5f %.5f\n", name.c_str(),
-              cells.n, mesh.n_faces(), pm.size(), t_pmesh, t_weights, native.tf, native.cf, native.tb, native.cb,
-              sorted.tf, sorted.cf, sorted.tb, sorted.cb, r2_build, r2_f, r2_b);
+  std::printf("ROW %s %zu %zu %d %.4f %.4f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.4f %.5f %.5f %.5f %.5f %lld\n",
+              name.c_str(), cells.n, mesh.n_faces(), pm.size(), t_pmesh, t_weights, native.tf, native.cf, native.tb,
+              native.cb, sorted.tf, sorted.cf, sorted.tb, sorted.cb, r2_build, r2_f, r2_b, native.tf_gather,
+              native.tf_scatter, static_cast<long long>(w.nnz()));
   return 0;
 }

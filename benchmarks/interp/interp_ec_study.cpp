@@ -53,19 +53,33 @@ int main(int argc, char** argv) {
     lambda[i] = 1.0 + std::sin(2 * pi * x[0]) * std::sin(2 * pi * x[1]) * std::sin(2 * pi * x[2]);  // (54)
     ref += lambda[i] * geo.volume[i];
   }
-  // Boundary cells: bounding box touching a face of the cube.
+  // Boundary cells: bounding box touching a face of the domain's bounding box (the cube's faces).
   std::vector<char> boundary(cells.n, 0);
-  for (std::size_t i = 0; i < cells.n; ++i)
+  std::size_t n_boundary = 0;
+  for (std::size_t i = 0; i < cells.n; ++i) {
     for (int a = 0; a < 3; ++a)
       boundary[i] |= geo.bbox_min[3 * i + a] <= st.lo[a] + 1e-9 || geo.bbox_max[3 * i + a] >= st.hi[a] - 1e-9;
+    n_boundary += boundary[i] ? 1 : 0;
+  }
+  auto wall_distance = [&](std::size_t i) {
+    double d = 1e300;
+    for (int a = 0; a < 3; ++a)
+      d = std::min({d, geo.centre[3 * i + a] - st.lo[a], st.hi[a] - geo.centre[3 * i + a]});
+    return d;
+  };
 
   // (53) with the CFD integral of Lambda as reference (the round trip alone), and with the analytic
   // integral of (54) over the unit cube, 1 (the paper's "reference value of unity"; adds the quadrature
-  // error; meaningful on the unit cube only).
-  std::printf("# sum_i Lambda(c_i) V_i = %.12f (analytic 1)\n", ref);
-  std::printf("%10s %10s %10s %12s %14s %14s %12s %12s %12s %9s\n", "ratio", "dx_pMesh", "N_pMesh", "V_pMesh", "E_c(%)",
-              "E_c,ref=1(%)", "max|A6|", "max|A6|int", "mean|A6|", "t_w(s)");
-  std::vector<double> hs, ecs;
+  // error; meaningful on the unit cube only). L1 = sum_i |B(F(Lambda))_i - Lambda_i| V_i / sum_i Lambda_i V_i:
+  // the local round-trip error, which has no cancellation between cells (E_c is a signed sum).
+  // Local error (A6) per cell: max and mean over all cells, over the boundary cells (bounding box on the
+  // cube's faces) and over the interior ones, the 99th percentile, and where the maximum sits.
+  std::printf("# sum_i Lambda(c_i) V_i = %.12f (analytic 1); %zu of %zu cells touch the boundary\n", ref, n_boundary,
+              cells.n);
+  std::printf("%8s %9s %9s %12s %13s %13s %11s | %9s %9s %9s %9s %9s %9s | %18s %8s %7s\n", "ratio", "dx_pMesh",
+              "N_pMesh", "V_pMesh", "E_c(%)", "E_c,ref=1(%)", "L1(%)", "max|A6|", "max,bnd", "max,int", "mean,bnd",
+              "mean,int", "p99", "argmax (x y z)", "d_wall", "t_w(s)");
+  std::vector<double> hs, ecs, l1s, maxs, means;
   for (double r : ratios) {
     const auto t0 = std::chrono::steady_clock::now();
     const Lattice l = make_lattice(st.lo, st.hi, r * dx_cfd, true);
@@ -75,32 +89,58 @@ int main(int argc, char** argv) {
     std::vector<double> onp(std::size_t(pm.size())), back(cells.n);
     apply_F(w, lambda.data(), 1, onp.data());
     apply_B(w, onp.data(), 1, back.data());
-    double got = 0.0;
-    for (std::size_t i = 0; i < cells.n; ++i) got += back[i] * geo.volume[i];
-    const double ec = (1.0 - got / ref) * 100.0;  // (53)
-    const auto e = local_error_cells(w);           // (A6)
-    double emax = 0.0, emax_int = 0.0, emean = 0.0;
+    double got = 0.0, l1 = 0.0;
     for (std::size_t i = 0; i < cells.n; ++i) {
-      const double a = std::fabs(e[i]);
-      emax = std::max(emax, a);
-      if (!boundary[i]) emax_int = std::max(emax_int, a);
+      got += back[i] * geo.volume[i];
+      l1 += std::fabs(back[i] - lambda[i]) * geo.volume[i];
+    }
+    const double ec = (1.0 - got / ref) * 100.0;  // (53)
+    l1 *= 100.0 / ref;
+    const auto e = local_error_cells(w);           // (A6)
+    double emax = 0.0, emax_b = 0.0, emax_i = 0.0, emean = 0.0, emean_b = 0.0, emean_i = 0.0;
+    std::size_t arg = 0;
+    std::vector<double> mag(cells.n);
+    for (std::size_t i = 0; i < cells.n; ++i) {
+      const double a = mag[i] = std::fabs(e[i]);
+      if (a > emax) emax = a, arg = i;
+      (boundary[i] ? emax_b : emax_i) = std::max(boundary[i] ? emax_b : emax_i, a);
+      (boundary[i] ? emean_b : emean_i) += a;
       emean += a / double(cells.n);
     }
-    std::printf("%10.3f %10.5f %10d %12.8f %14.6e %14.6e %12.4e %12.4e %12.4e %9.3f\n", r, l.h[0], pm.size(), pm.volume(),
-                ec, (1.0 - got) * 100.0, emax, emax_int, emean, tw);
+    emean_b /= double(std::max<std::size_t>(n_boundary, 1));
+    emean_i /= double(std::max<std::size_t>(cells.n - n_boundary, 1));
+    std::nth_element(mag.begin(), mag.begin() + std::ptrdiff_t(0.99 * double(cells.n)), mag.end());
+    const double p99 = mag[std::size_t(0.99 * double(cells.n))];
+    char where[64];
+    std::snprintf(where, sizeof where, "%.3f %.3f %.3f%s", geo.centre[3 * arg], geo.centre[3 * arg + 1],
+                  geo.centre[3 * arg + 2], boundary[arg] ? " b" : " i");
+    std::printf("%8.3f %9.5f %9d %12.8f %13.5e %13.5e %11.4e | %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f | %18s %8.4f %7.3f\n", r,
+                l.h[0], pm.size(), pm.volume(), ec, (1.0 - got) * 100.0, l1, emax, emax_b, emax_i, emean_b, emean_i, p99,
+                where, wall_distance(arg), tw);
     hs.push_back(l.h[0]);
     ecs.push_back(std::fabs(ec));
+    l1s.push_back(l1);
+    maxs.push_back(emax);
+    means.push_back(emean);
   }
-  // Least-squares slope of log|E_c| against log dx_pMesh: the convergence order of Fig. 12(a).
-  if (hs.size() >= 2) {
+  // Least-squares slopes of log(metric) against log dx_pMesh (Fig. 12(a)), over all ratios and over the
+  // ratios >= 1 (the paper's "practically usable range": dx_pMesh no finer than dx_CFD).
+  auto slope = [&](const std::vector<double>& y, double min_ratio) {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
     for (std::size_t k = 0; k < hs.size(); ++k) {
-      if (!(ecs[k] > 0)) continue;
-      const double x = std::log(hs[k]), y = std::log(ecs[k]);
-      sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+      if (!(y[k] > 0) || ratios[k] < min_ratio - 1e-9) continue;
+      const double x = std::log(hs[k]), v = std::log(y[k]);
+      sx += x, sy += v, sxx += x * x, sxy += x * v, ++n;
     }
-    if (n >= 2) std::printf("# fitted order of |E_c| vs dx_pMesh: %.2f (paper: tet 0.8, poly 1.7)\n", (n * sxy - sx * sy) / (n * sxx - sx * sx));
+    return n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+  };
+  if (hs.size() >= 2) {
+    std::printf("# fitted orders (slope of log metric vs log dx_pMesh; paper's |E_c|: tet 0.8, poly 1.7):\n");
+    std::printf("#   |E_c|:      all ratios %.2f, ratios >= 1 %.2f\n", slope(ecs, 0.0), slope(ecs, 1.0));
+    std::printf("#   L1:         all ratios %.2f, ratios >= 1 %.2f\n", slope(l1s, 0.0), slope(l1s, 1.0));
+    std::printf("#   max|A6|:    all ratios %.2f, ratios >= 1 %.2f\n", slope(maxs, 0.0), slope(maxs, 1.0));
+    std::printf("#   mean|A6|:   all ratios %.2f, ratios >= 1 %.2f\n", slope(means, 0.0), slope(means, 1.0));
   }
   return 0;
 }

@@ -1,7 +1,12 @@
 #pragma once
-// The one hot loop of F and B: a CSR gather out[r] = sum_k w_k in[col_k] for interleaved fields.
+// The hot loops of F and B on the CSR weights, for interleaved fields of NC components:
+//  - csr_gather:  out[r] = sum_k w_k in[col_k]                      (B (37); F (36) on long voxel rows)
+//  - csr_scatter: out[col_k] += s_r w_k in[r], blocked by lattice slabs (F (36) on short voxel rows)
+//  - permutations between the caller's cell numbering and the spatial row order of the weights.
 
+#include <algorithm>
 #include <cstdint>
+#include <cstring>
 
 #include "tfsi/interp/lattice.hpp"
 
@@ -49,18 +54,81 @@ inline void csr_gather(const std::int64_t* ptr, const index_t* col, const double
   }
 }
 
-/// The same for a list of rows only: out[row*ncomp + c] for each listed row; other rows untouched.
+/// The same for a list of rows only: out[rows[q]*ncomp + c] for each listed row; other rows untouched.
+/// Optional maps: row_map[rows[q]] is the stored row of output row rows[q]; col_map[col] the index of
+/// `in` of a stored column.
 inline void csr_gather_rows(const std::int64_t* ptr, const index_t* col, const double* w, const index_t* rows,
-                            std::size_t nrows, const double* in, int ncomp, double* out) {
+                            std::size_t nrows, const index_t* row_map, const index_t* col_map, const double* in,
+                            int ncomp, double* out) {
   for (std::size_t q = 0; q < nrows; ++q) {
-    const index_t r = rows[q];
-    double* y = out + std::int64_t(r) * ncomp;
+    const index_t r = row_map ? row_map[rows[q]] : rows[q];
+    double* y = out + std::int64_t(rows[q]) * ncomp;
     for (int c = 0; c < ncomp; ++c) y[c] = 0.0;
     for (std::int64_t k = ptr[r]; k < ptr[r + 1]; ++k) {
-      const double* x = in + std::int64_t(col[k]) * ncomp;
+      const index_t j = col_map ? col_map[col[k]] : col[k];
+      const double* x = in + std::int64_t(j) * ncomp;
       for (int c = 0; c < ncomp; ++c) y[c] += w[k] * x[c];
     }
   }
+}
+
+/// Scalar F (36) as a scatter over the cell rows, which are stored in lattice order and grouped into
+/// slabs of the lattice: out[j] = inv_col_sum[j] sum_r in[row_cell[r]] row_scale[row_cell[r]] w_rj.
+/// Before slab s its output window [.., zero_end[s]) is zeroed; after it the voxels [.., done_end[s]),
+/// which no later slab touches, are normalised. Each voxel is therefore zeroed, accumulated and
+/// normalised while it is in cache, and the cell rows (tens to hundreds of entries, runs of adjacent
+/// voxels) replace the short, irregular voxel rows of the gather.
+inline void csr_scatter_slabs(const std::int64_t* ptr, const index_t* col, const double* w, const index_t* row_cell,
+                              const double* row_scale, const std::int64_t* slab_row, const index_t* zero_end,
+                              const index_t* done_end, std::size_t n_slabs, const double* inv_col_sum, index_t ncols,
+                              const double* in, double* out) {
+  constexpr std::int64_t ahead = 16;  // prefetch distance for the caller-ordered input
+  const std::int64_t nrows = n_slabs ? slab_row[n_slabs] : 0;
+  index_t zeroed = 0, normalised = 0;
+  auto normalise = [&](index_t end) {
+    for (index_t j = normalised; j < end; ++j) out[j] *= inv_col_sum[j];
+    normalised = std::max(normalised, end);
+  };
+  for (std::size_t s = 0; s < n_slabs; ++s) {
+    if (zero_end[s] > zeroed) {
+      std::memset(out + zeroed, 0, sizeof(double) * std::size_t(zero_end[s] - zeroed));
+      zeroed = zero_end[s];
+    }
+    for (std::int64_t r = slab_row[s]; r < slab_row[s + 1]; ++r) {
+      if (r + ahead < nrows) {
+        __builtin_prefetch(in + row_cell[r + ahead]);
+        __builtin_prefetch(row_scale + row_cell[r + ahead]);
+      }
+      const index_t c = row_cell[r];
+      const double p = in[c] * row_scale[c];
+      for (std::int64_t k = ptr[r]; k < ptr[r + 1]; ++k) out[col[k]] += p * w[k];
+    }
+    normalise(std::min(done_end[s], zeroed));
+  }
+  if (ncols > zeroed) std::memset(out + zeroed, 0, sizeof(double) * std::size_t(ncols - zeroed));
+  normalise(ncols);
+}
+
+/// out[k] = in[perm[k]] (ncomp components each).
+inline void gather_permute(const index_t* perm, std::size_t n, const double* in, int ncomp, double* out) {
+  const std::size_t nc = std::size_t(ncomp);
+  if (nc == 1) {
+    for (std::size_t k = 0; k < n; ++k) out[k] = in[perm[k]];
+    return;
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t c = 0; c < nc; ++c) out[k * nc + c] = in[std::size_t(perm[k]) * nc + c];
+}
+
+/// out[perm[k]] = in[k] (ncomp components each).
+inline void scatter_permute(const index_t* perm, std::size_t n, const double* in, int ncomp, double* out) {
+  const std::size_t nc = std::size_t(ncomp);
+  if (nc == 1) {
+    for (std::size_t k = 0; k < n; ++k) out[perm[k]] = in[k];
+    return;
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t c = 0; c < nc; ++c) out[std::size_t(perm[k]) * nc + c] = in[k * nc + c];
 }
 
 }  // namespace tfsi::interp::detail

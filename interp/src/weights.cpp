@@ -7,12 +7,23 @@
 
 namespace tfsi::interp {
 
-std::vector<index_t> spatial_order(const Lattice& l, const CellsView& cells) {
+namespace {
+
+struct SpatialSort {
+  std::vector<index_t> order;           // order[k]: the k-th cell in lattice order
+  std::vector<std::int64_t> slab_start;  // positions where the (coarse) z layer changes, then n
+};
+
+SpatialSort spatial_sort(const Lattice& l, const CellsView& cells) {
   // Counting sort of the cells by the voxel holding their bounding-box centre, on the lattice coarsened
   // by powers of two until the number of buckets is O(n) (memory bounded whatever the lattice size).
+  // Buckets are numbered x fastest, so the sorted cells form slabs of one (coarse) z layer each.
   const std::size_t n = cells.n;
-  std::vector<index_t> order(n);
-  if (n == 0) return order;
+  SpatialSort out;
+  out.order.resize(n);
+  out.slab_start.assign(1, 0);
+  if (n == 0) return out;
+  out.slab_start.clear();
   std::vector<index_t> ijk(3 * n);
   index_t lo[3], hi[3];
   for (int a = 0; a < 3; ++a) lo[a] = l.n[a], hi[a] = 0;
@@ -43,9 +54,43 @@ std::vector<index_t> spatial_order(const Lattice& l, const CellsView& cells) {
     ++start[std::size_t(key[c]) + 1];
   }
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-  for (std::size_t c = 0; c < n; ++c) order[std::size_t(start[std::size_t(key[c])]++)] = index_t(c);
-  return order;
+  const std::int64_t layer = m[0] * m[1];
+  for (std::int64_t k = 0; k < m[2]; ++k) {
+    const std::int64_t first = start[std::size_t(k * layer)], last = start[std::size_t((k + 1) * layer)];
+    if (last > first) out.slab_start.push_back(first);
+  }
+  out.slab_start.push_back(std::int64_t(n));
+  for (std::size_t c = 0; c < n; ++c) out.order[std::size_t(start[std::size_t(key[c])]++)] = index_t(c);
+  return out;
 }
+
+// Slab table of the scatter form of F: the voxel window each slab of rows touches, as a prefix maximum
+// of the ends (zero up to there before the slab) and a suffix minimum of the starts of the later slabs
+// (voxels below it are complete after the slab). Row entries are in increasing voxel order.
+void set_slabs(MeshWeights& w, const std::vector<std::int64_t>& slab_start) {
+  const std::size_t ns = slab_start.size() - 1;
+  std::vector<index_t> lo(ns, w.n_voxels), hi(ns, 0);
+  for (std::size_t s = 0; s < ns; ++s)
+    for (std::int64_t r = slab_start[s]; r < slab_start[s + 1]; ++r) {
+      const std::int64_t a = w.c2v_ptr[std::size_t(r)], b = w.c2v_ptr[std::size_t(r) + 1];
+      if (b == a) continue;
+      lo[s] = std::min(lo[s], w.c2v_voxel[std::size_t(a)]);
+      hi[s] = std::max(hi[s], index_t(w.c2v_voxel[std::size_t(b - 1)] + 1));
+    }
+  w.slab_row = slab_start;
+  w.slab_zero_end.resize(ns);
+  w.slab_done_end.resize(ns);
+  index_t end = 0, start = w.n_voxels;
+  for (std::size_t s = 0; s < ns; ++s) w.slab_zero_end[s] = end = std::max(end, hi[s]);
+  for (std::size_t s = ns; s-- > 0;) {
+    w.slab_done_end[s] = start;
+    start = std::min(start, lo[s]);
+  }
+}
+
+}  // namespace
+
+std::vector<index_t> spatial_order(const Lattice& l, const CellsView& cells) { return spatial_sort(l, cells).order; }
 
 MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const WeightOptions& options) {
   MeshWeights w;
@@ -71,10 +116,17 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
     return true;
   };
 
-  // Cells are visited in spatial order so that voxel rows are touched coherently whatever the
-  // caller's numbering. Pass 1 counts the entries of each row both ways, so every array is
-  // allocated once at its final size.
-  const std::vector<index_t> order = spatial_order(l, cells);
+  // Cells are visited, and their rows stored, in spatial order, so that voxel rows are filled and later
+  // read coherently whatever the caller's numbering. Pass 1 counts the entries of each row both ways, so
+  // every array is allocated once at its final size.
+  SpatialSort sorted = spatial_sort(l, cells);
+  w.row_cell = std::move(sorted.order);
+  w.cell_row.resize(nc);
+  w.rows_in_cell_order = true;
+  for (std::size_t t = 0; t < nc; ++t) {
+    w.cell_row[std::size_t(w.row_cell[t])] = index_t(t);
+    w.rows_in_cell_order = w.rows_in_cell_order && w.row_cell[t] == index_t(t);
+  }
   w.c2v_ptr.assign(nc + 1, 0);
   w.v2c_ptr.assign(std::size_t(w.n_voxels) + 1, 0);
   auto row_of = [&](index_t j, index_t k) {
@@ -82,7 +134,7 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
            nx * (std::size_t(f[1] + j - pmesh.window_lo[1]) + ny * std::size_t(f[2] + k - pmesh.window_lo[2]));
   };
   for (std::size_t t = 0; t < nc; ++t) {
-    const std::size_t c = std::size_t(order[t]);
+    const std::size_t c = std::size_t(w.row_cell[t]);
     if (!bin(c)) continue;
     std::int64_t count = 0;
     for (index_t k = 0; k < m[2]; ++k)
@@ -94,9 +146,9 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
             ++w.v2c_ptr[std::size_t(map[i]) + 1];
           }
       }
-    w.c2v_ptr[c + 1] = count;
+    w.c2v_ptr[t + 1] = count;
   }
-  for (std::size_t c = 0; c < nc; ++c) w.c2v_ptr[c + 1] += w.c2v_ptr[c];
+  for (std::size_t t = 0; t < nc; ++t) w.c2v_ptr[t + 1] += w.c2v_ptr[t];
   for (std::size_t v = 0; v < std::size_t(w.n_voxels); ++v) w.v2c_ptr[v + 1] += w.v2c_ptr[v];
   const std::size_t nnz = std::size_t(w.c2v_ptr[nc]);
   w.c2v_voxel.resize(nnz);
@@ -107,9 +159,9 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
   // Pass 2: each bounding box maps to an index range of voxels, w_ij = V(BB(C_i) ∩ P_j) (38).
   std::vector<std::int64_t> fill(w.v2c_ptr.begin(), w.v2c_ptr.end() - 1);  // insertion cursor per voxel row
   for (std::size_t t = 0; t < nc; ++t) {
-    const std::size_t c = std::size_t(order[t]);
+    const std::size_t c = std::size_t(w.row_cell[t]);
     if (!bin(c)) continue;
-    std::size_t e = std::size_t(w.c2v_ptr[c]);
+    std::size_t e = std::size_t(w.c2v_ptr[t]);
     double rowsum = 0.0;
     double scale = 1.0;  // (38); volume_scaled: times V(C_i) / V(BB(C_i))
     if (options.volume_scaled) {
@@ -128,7 +180,7 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
           w.c2v_voxel[e] = v;
           w.c2v_w[e++] = wij;
           const std::size_t slot = std::size_t(fill[std::size_t(v)]++);
-          w.v2c_cell[slot] = index_t(c);
+          w.v2c_cell[slot] = index_t(t);
           w.v2c_w[slot] = wij;
           rowsum += wij;
           w.voxel_overlap[std::size_t(v)] += wij;
@@ -138,39 +190,85 @@ MeshWeights build_weights(const PMesh& pmesh, const CellsView& cells, const Weig
   }
 
   // Pass 3: normalise the rows, B by sum_j w_ij (37) and F by sum_i w_ij (36).
-  for (std::size_t c = 0; c < nc; ++c) {
-    const double inv = w.cell_overlap[c] > 0.0 ? 1.0 / w.cell_overlap[c] : 0.0;
-    for (std::int64_t k = w.c2v_ptr[c]; k < w.c2v_ptr[c + 1]; ++k) w.c2v_w[std::size_t(k)] *= inv;
+  for (std::size_t t = 0; t < nc; ++t) {
+    const double o = w.cell_overlap[std::size_t(w.row_cell[t])];
+    const double inv = o > 0.0 ? 1.0 / o : 0.0;
+    for (std::int64_t k = w.c2v_ptr[t]; k < w.c2v_ptr[t + 1]; ++k) w.c2v_w[std::size_t(k)] *= inv;
   }
+  w.inv_voxel_overlap.resize(std::size_t(w.n_voxels));
   for (std::size_t v = 0; v < std::size_t(w.n_voxels); ++v) {
     const double inv = w.voxel_overlap[v] > 0.0 ? 1.0 / w.voxel_overlap[v] : 0.0;
+    w.inv_voxel_overlap[v] = inv;
     for (std::int64_t k = w.v2c_ptr[v]; k < w.v2c_ptr[v + 1]; ++k) w.v2c_w[std::size_t(k)] *= inv;
   }
+  set_slabs(w, sorted.slab_start);
+  // Measured (docs/interp.md, section 7): the scatter wins when the voxel rows are short and irregular
+  // while the cell rows are long (poly dual on 1M voxels: 5.3 and 101 entries); the gather when the voxel
+  // rows are long (tets: 21) or the cell rows short too (aligned hexahedra: 1.5 and 12).
+  const bool short_voxel_rows = w.nnz() < 8 * std::int64_t(w.n_voxels);
+  const bool long_cell_rows = w.nnz() > 32 * std::int64_t(w.n_cells);
+  w.scalar_F_by_scatter = options.scalar_F == WeightOptions::ScalarF::scatter ||
+                          (options.scalar_F == WeightOptions::ScalarF::automatic && short_voxel_rows && long_cell_rows);
   return w;
 }
 
 index_t MeshWeights::uncovered_cells() const {
   index_t n = 0;
-  for (index_t c = 0; c < n_cells; ++c) n += c2v_ptr[std::size_t(c) + 1] == c2v_ptr[std::size_t(c)] ? 1 : 0;
+  for (index_t r = 0; r < n_cells; ++r) n += c2v_ptr[std::size_t(r) + 1] == c2v_ptr[std::size_t(r)] ? 1 : 0;
   return n;
 }
 
+namespace {
+
+// Scratch for the permutations between the caller's cell order and the row order: one buffer per
+// thread, grown on demand, so the operators stay re-entrant and allocate nothing once warm.
+double* cell_scratch(std::size_t size) {
+  thread_local std::vector<double> buffer;
+  if (buffer.size() < size) buffer.resize(size);
+  return buffer.data();
+}
+
+}  // namespace
+
 void apply_F(const MeshWeights& w, const double* phi_cells, int ncomp, double* out_voxels) {
-  detail::csr_gather(w.v2c_ptr.data(), w.v2c_cell.data(), w.v2c_w.data(), w.n_voxels, phi_cells, ncomp, out_voxels);
+  if (ncomp == 1 && w.scalar_F_by_scatter) {
+    // (36) as a scatter over the cell rows: sum_i phi_i w_ij = sum_i phi_i o_i b_w(i,j), then / sum_i w_ij.
+    detail::csr_scatter_slabs(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), w.row_cell.data(),
+                              w.cell_overlap.data(), w.slab_row.data(), w.slab_zero_end.data(),
+                              w.slab_done_end.data(), w.slab_zero_end.size(), w.inv_voxel_overlap.data(),
+                              w.n_voxels, phi_cells, out_voxels);
+    return;
+  }
+  const double* in = phi_cells;
+  if (!w.rows_in_cell_order) {  // the voxel rows index cells by row number: phi in row order first
+    double* sorted = cell_scratch(std::size_t(w.n_cells) * std::size_t(ncomp));
+    detail::gather_permute(w.row_cell.data(), std::size_t(w.n_cells), phi_cells, ncomp, sorted);
+    in = sorted;
+  }
+  detail::csr_gather(w.v2c_ptr.data(), w.v2c_cell.data(), w.v2c_w.data(), w.n_voxels, in, ncomp, out_voxels);
 }
 
 void apply_F_rows(const MeshWeights& w, const index_t* voxels, std::size_t n, const double* phi_cells, int ncomp,
                   double* out_voxels) {
-  detail::csr_gather_rows(w.v2c_ptr.data(), w.v2c_cell.data(), w.v2c_w.data(), voxels, n, phi_cells, ncomp, out_voxels);
+  detail::csr_gather_rows(w.v2c_ptr.data(), w.v2c_cell.data(), w.v2c_w.data(), voxels, n, nullptr,
+                          w.rows_in_cell_order ? nullptr : w.row_cell.data(), phi_cells, ncomp, out_voxels);
 }
 
 void apply_B_rows(const MeshWeights& w, const index_t* cells, std::size_t n, const double* psi_voxels, int ncomp,
                   double* out_cells) {
-  detail::csr_gather_rows(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), cells, n, psi_voxels, ncomp, out_cells);
+  detail::csr_gather_rows(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), cells, n,
+                          w.rows_in_cell_order ? nullptr : w.cell_row.data(), nullptr, psi_voxels, ncomp, out_cells);
 }
 
 void apply_B(const MeshWeights& w, const double* psi_voxels, int ncomp, double* out_cells) {
-  detail::csr_gather(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), w.n_cells, psi_voxels, ncomp, out_cells);
+  if (w.rows_in_cell_order) {
+    detail::csr_gather(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), w.n_cells, psi_voxels, ncomp, out_cells);
+    return;
+  }
+  // Rows in lattice order (coherent reads of psi), then one pass into the caller's order.
+  double* sorted = cell_scratch(std::size_t(w.n_cells) * std::size_t(ncomp));
+  detail::csr_gather(w.c2v_ptr.data(), w.c2v_voxel.data(), w.c2v_w.data(), w.n_cells, psi_voxels, ncomp, sorted);
+  detail::scatter_permute(w.row_cell.data(), std::size_t(w.n_cells), sorted, ncomp, out_cells);
 }
 
 std::vector<double> cell_correction_factor(const MeshWeights& w) {
@@ -195,16 +293,18 @@ std::vector<double> local_error_cells(const MeshWeights& w) {
   std::vector<double> e(std::size_t(w.n_cells), 0.0);
   for (index_t v = 0; v < w.n_voxels; ++v)
     for (std::int64_t k = w.v2c_ptr[std::size_t(v)]; k < w.v2c_ptr[std::size_t(v) + 1]; ++k)
-      e[std::size_t(w.v2c_cell[std::size_t(k)])] += w.voxel_volume * w.v2c_w[std::size_t(k)];
+      e[std::size_t(w.row_cell[std::size_t(w.v2c_cell[std::size_t(k)])])] += w.voxel_volume * w.v2c_w[std::size_t(k)];
   for (std::size_t c = 0; c < e.size(); ++c) e[c] = e[c] / w.cell_volume[c] - 1.0;
   return e;
 }
 
 std::vector<double> local_error_voxels(const MeshWeights& w) {
   std::vector<double> e(std::size_t(w.n_voxels), 0.0);
-  for (index_t c = 0; c < w.n_cells; ++c)
-    for (std::int64_t k = w.c2v_ptr[std::size_t(c)]; k < w.c2v_ptr[std::size_t(c) + 1]; ++k)
-      e[std::size_t(w.c2v_voxel[std::size_t(k)])] += w.cell_volume[std::size_t(c)] * w.c2v_w[std::size_t(k)];
+  for (index_t r = 0; r < w.n_cells; ++r) {
+    const double vc = w.cell_volume[std::size_t(w.row_cell[std::size_t(r)])];
+    for (std::int64_t k = w.c2v_ptr[std::size_t(r)]; k < w.c2v_ptr[std::size_t(r) + 1]; ++k)
+      e[std::size_t(w.c2v_voxel[std::size_t(k)])] += vc * w.c2v_w[std::size_t(k)];
+  }
   for (double& x : e) x = x / w.voxel_volume - 1.0;
   return e;
 }

@@ -270,3 +270,54 @@ TEST_CASE("two engine ranks owning halves of the lattice reproduce the single-ra
   CHECK(voxels == full.size());
   for (std::size_t i = 0; i < all.n; ++i) REQUIRE(num[i] / den[i] == Approx(b_full[i]).epsilon(1e-12));
 }
+
+TEST_CASE("F by voxel rows (gather) and by cell rows (slab scatter) agree; row subsets in the caller's numbering",
+          "[interp][foam]") {
+  // gmsh numbers its tetrahedra in no spatial order, so the weights' rows (lattice order) differ from
+  // the caller's cells: every operator must still read and write in the caller's numbering.
+  const std::string name = GENERATE("tet", "poly");
+  const double ratio = GENERATE(2.0, 1.0, 0.5);
+  CAPTURE(name, ratio);
+  const Mesh m(name);
+  const CellsView cells = m.view();
+  const CellStats st = cell_stats(cells);
+  const PMesh pm = build_pmesh(make_lattice(st.lo, st.hi, ratio * mean_cell_size(st)), cells);
+  WeightOptions g, s;
+  g.scalar_F = WeightOptions::ScalarF::gather;
+  s.scalar_F = WeightOptions::ScalarF::scatter;
+  const MeshWeights wg = build_weights(pm, cells, g), ws = build_weights(pm, cells, s);
+  CHECK(!wg.scalar_F_by_scatter);
+  CHECK(ws.scalar_F_by_scatter);
+  CHECK(!wg.rows_in_cell_order);
+  const auto lambda = lambda_field(m.geo);
+  const std::size_t nv = std::size_t(pm.size());
+  std::vector<double> fg(nv), fs(nv, -7.0);  // the scatter must overwrite every output
+  apply_F(wg, lambda.data(), 1, fg.data());
+  apply_F(ws, lambda.data(), 1, fs.data());
+  for (std::size_t j = 0; j < nv; ++j) REQUIRE(fs[j] == Approx(fg[j]).epsilon(1e-13));
+  // The cell -> row maps are inverse permutations.
+  for (index_t i = 0; i < wg.n_cells; ++i) REQUIRE(wg.row_cell[std::size_t(wg.cell_row[std::size_t(i)])] == i);
+  // F on every third voxel and B on every third cell equal the full operators there (3 components; the
+  // summation order differs, so to round-off of the O(1) field).
+  std::vector<double> u(3 * cells.n), fu(3 * nv), bu(3 * cells.n);
+  for (std::size_t i = 0; i < cells.n; ++i)
+    for (int a = 0; a < 3; ++a) u[3 * i + std::size_t(a)] = m.geo.centre[3 * i + std::size_t(a)] + 0.1 * a;
+  apply_F(wg, u.data(), 3, fu.data());
+  apply_B(wg, fu.data(), 3, bu.data());
+  std::vector<index_t> voxels, rows;
+  for (index_t j = 0; j < pm.size(); j += 3) voxels.push_back(j);
+  for (index_t i = 1; i < wg.n_cells; i += 3) rows.push_back(i);
+  std::vector<double> fr(3 * nv, 0.0), br(3 * cells.n, 0.0);
+  apply_F_rows(wg, voxels.data(), voxels.size(), u.data(), 3, fr.data());
+  apply_B_rows(wg, rows.data(), rows.size(), fu.data(), 3, br.data());
+  for (index_t j : voxels)
+    for (int a = 0; a < 3; ++a) REQUIRE(fr[3 * std::size_t(j) + std::size_t(a)] == Approx(fu[3 * std::size_t(j) + std::size_t(a)]).margin(1e-14));
+  for (index_t i : rows)
+    for (int a = 0; a < 3; ++a) REQUIRE(br[3 * std::size_t(i) + std::size_t(a)] == Approx(bu[3 * std::size_t(i) + std::size_t(a)]).margin(1e-14));
+  // B of a field that is the lattice x coordinate: every cell gets a value inside its bounding box.
+  std::vector<double> xv(nv), xb(cells.n);
+  for (std::size_t j = 0; j < nv; ++j) xv[j] = pm.lattice.origin[0] + (double(pm.lattice.ijk(pm.voxel_id[j])[0]) + 0.5) * pm.lattice.h[0];
+  apply_B(wg, xv.data(), 1, xb.data());
+  for (std::size_t i = 0; i < cells.n; ++i)
+    REQUIRE((xb[i] >= cells.bbox_min[3 * i] - pm.lattice.h[0] && xb[i] <= cells.bbox_max[3 * i] + pm.lattice.h[0]));
+}

@@ -63,7 +63,7 @@ inline LineSamples sample_line(const interp::PMesh& pm, const interp::MeshWeight
     interp::index_t best = -1;
     double bw = -1.0;
     for (std::int64_t k = w.v2c_ptr[std::size_t(v)]; k < w.v2c_ptr[std::size_t(v) + 1]; ++k)
-      if (w.v2c_w[std::size_t(k)] > bw) bw = w.v2c_w[std::size_t(k)], best = w.v2c_cell[std::size_t(k)];
+      if (w.v2c_w[std::size_t(k)] > bw) bw = w.v2c_w[std::size_t(k)], best = w.row_cell[std::size_t(w.v2c_cell[std::size_t(k)])];
     double ue[3];
     velocity(x, ue);
     s.pmesh.push_back(norm(u_voxels + 3 * std::size_t(v)));

@@ -8,21 +8,35 @@
 namespace tfsi::interp {
 
 /// w_ij = V(BB(C_i) ∩ P_j) (38), stored twice:
-///  - by cell (row i): voxels j with b_w = w_ij / sum_j w_ij  -> B is a streaming gather (37)
-///  - by voxel (row j): cells i with f_w = w_ij / sum_i w_ij  -> F is a streaming gather (36)
+///  - by cell (row r): voxels j with b_w = w_ij / sum_j w_ij  -> B is a streaming gather (37)
+///  - by voxel (row j): cells with f_w = w_ij / sum_i w_ij    -> F is a streaming gather (36)
+/// The cell rows are stored in the lattice (spatial) order of the cells, not the caller's order, so that
+/// every operator walks the pMesh coherently whatever the caller's numbering: row r holds cell
+/// row_cell[r], cell i is row cell_row[i], and v2c_cell holds row numbers (the cell is row_cell[k]).
+/// Everything indexed by cell (cell_overlap, cell_volume, the fields) keeps the caller's numbering.
 struct MeshWeights {
   index_t n_cells = 0;
   index_t n_voxels = 0;
-  std::vector<std::int64_t> c2v_ptr;  // n_cells + 1
-  std::vector<index_t> c2v_voxel;
+  std::vector<std::int64_t> c2v_ptr;  // n_cells + 1, by row
+  std::vector<index_t> c2v_voxel;     // voxels of each row, increasing
   std::vector<double> c2v_w;
   std::vector<std::int64_t> v2c_ptr;  // n_voxels + 1
-  std::vector<index_t> v2c_cell;
+  std::vector<index_t> v2c_cell;      // rows (not cells): the cell is row_cell[v2c_cell[k]]
   std::vector<double> v2c_w;
+  std::vector<index_t> row_cell;      // row r -> the caller's cell
+  std::vector<index_t> cell_row;      // the caller's cell -> row
+  bool rows_in_cell_order = false;    // row_cell is the identity (cells given in lattice order)
   std::vector<double> cell_overlap;   // sum_j w_ij = V(C_i) + E(C_i)   (A2)
   std::vector<double> voxel_overlap;  // sum_i w_ij = V(P_j) + E(P_j)   (A1)
+  std::vector<double> inv_voxel_overlap;  // 1 / voxel_overlap (0 where it is 0)
   std::vector<double> cell_volume;    // V(C_i), copied from the cells
   double voxel_volume = 0.0;          // V(P_j)
+  // Slabs of rows (cells whose bounding-box centres share a z layer of the lattice) for the scatter
+  // form of F: before slab s the voxels below slab_zero_end[s] are zeroed; after it the voxels below
+  // slab_done_end[s] are complete (no later slab touches them).
+  std::vector<std::int64_t> slab_row;  // n_slabs + 1 row offsets
+  std::vector<index_t> slab_zero_end, slab_done_end;
+  bool scalar_F_by_scatter = false;    // apply_F with ncomp == 1 uses the scatter form (WeightOptions)
 
   std::int64_t nnz() const { return std::int64_t(c2v_voxel.size()); }
   /// Cells whose bounding box overlaps no active voxel: B leaves them 0.
@@ -36,6 +50,14 @@ struct WeightOptions {
   ///        E(C_i) vanishes there. B (37) is unchanged (the factor cancels); F (36) weighs cells by
   ///        their volume instead of their bounding-box volume, which cuts the local error (A6).
   bool volume_scaled = false;
+  /// How apply_F evaluates a scalar field (the result is the same to round-off):
+  ///  gather:  by voxel rows (best when voxel rows are long: cells smaller than voxels),
+  ///  scatter: by cell rows, blocked by lattice slabs (best when voxel rows are short and irregular:
+  ///           cells larger than voxels, e.g. the polyhedral dual on a 1M-voxel pMesh),
+  ///  automatic: scatter when the voxel rows hold fewer than 8 entries on average and the cell rows
+  ///           more than 32 (measured on this machine, docs/interp.md section 7).
+  /// Fields of several components always use the gather.
+  enum class ScalarF { automatic, gather, scatter } scalar_F = ScalarF::automatic;
 };
 
 /// A numbering of the cells in lattice order (counting sort by the voxel holding each bounding-box
