@@ -198,6 +198,7 @@ class EngineRun {
     opt.courant = cfg_.pd.courant;
     opt.collision_radius_factor = cfg_.pd.collision_radius;
     opt.stability = cfg_.pd.stability;
+    opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
     pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(cfg_.bodies[def_body_[0]].material));
     pd::Model& m = pd_->local();
     region_.assign(m.size(), 0.0);

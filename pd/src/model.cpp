@@ -352,7 +352,8 @@ void Model::compute_forces() {
   kernels::stretch_damage_deformation(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
                                       y_.data(), s1_.data(), s2_.data(), F_.data(), Nl_.data(), kdirty_.data());
   // 2. Per particle: K^-1 where damage changed it (9), F (10), P from the law, (17)-(18), A = P K^-1.
-  const double cstab = opt_.stabilise ? 9.0 / (kPi * delta_ * delta_ * delta_ * delta_) : 0.0;
+  const double cstab =
+      opt_.stabilise ? opt_.stabilisation_scale * 9.0 / (kPi * delta_ * delta_ * delta_ * delta_) : 0.0;
   const double alpha_den = 1.0 - std::exp(-opt_.degradation_a);
   for (std::size_t i = 0; i < n_; ++i) {
     if (kdirty_[i]) update_shape_tensor(i);
@@ -673,7 +674,7 @@ double Model::strain_energy() const {
 
 double Model::stabilisation_energy() const {
   if (!opt_.stabilise) return 0.0;
-  const double cstab = 9.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  const double cstab = opt_.stabilisation_scale * 9.0 / (kPi * delta_ * delta_ * delta_ * delta_);
   double e = 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
     const double* F = &F_[9 * i];

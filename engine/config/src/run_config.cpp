@@ -188,6 +188,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
   c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
+  c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
 
   const YAML::Node dg = r["diagnostics"];
   if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
@@ -363,6 +364,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "collision_radius", c.pd.collision_radius);
   emit_num(e, "stability", c.pd.stability);
   e << YAML::Key << "max_substeps" << YAML::Value << c.pd.max_substeps;
+  emit_num(e, "stabilisation_scale", c.pd.stabilisation_scale);
   e << YAML::EndMap;
 
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;

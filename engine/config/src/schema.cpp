@@ -114,6 +114,7 @@ std::vector<Entry> declare() {
   add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid_region."));
   add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
+  add(key("pd", "stabilisation_scale", VT::Number).def("1").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's; it stiffens bending noticeably when the horizon is a large fraction of a body's thickness (docs/pd.md, 'Stabilisation and bending')."));
   add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
 
   add(key("bodies[].motion", "velocity", VT::Vector3).def("[0, 0, 0]").in("m/s").doc_("Constant part of the velocity."));

@@ -35,6 +35,7 @@ struct Options {
   Influence influence = Influence::Constant;
   bool stabilise = true;        // Li et al. term T_s (11)-(13)
   StabilisationForm stabilisation_form = StabilisationForm::Consistent;
+  double stabilisation_scale = 1.0;  // factor on the coefficient 9 kappa / (pi delta^4) of (12)
   double damping = 0.0;         // theta in (19); gamma = theta dt / 2 (22)
   double courant = 0.01;        // sub-step limit on the particle Courant number max|v| dt / dp
   double stability = 0.25;      // sub-step limit on the elastic number c_P dt / dp
