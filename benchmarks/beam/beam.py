@@ -206,7 +206,8 @@ def yaml_vec(v):
     return "[" + ", ".join(f"{x:.10g}" for x in v) + "]"
 
 
-def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interval, solid_force="slip"):
+def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interval, solid_force="slip",
+                stabilisation_scale=1.0):
     bx = GEOMETRY[geometry]["beam_x"]
     foot = -3 * dp  # one horizon (3 d_p) of clamped particles below the floor, outside the fluid mesh
     body = f"""  - name: beam
@@ -221,7 +222,7 @@ def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interv
 run: {{name: {name}, output_dir: output, output_interval: {output_interval}, progress: plain}}
 fluid: {{rho: {RHO_F}}}
 particles: {{spacing: {dp}, horizon_ratio: 3}}
-pd: {{damping: {damping}}}
+pd: {{damping: {damping}, stabilisation_scale: {stabilisation_scale}}}
 coupling: {{solid_force: {solid_force}}}
 forcing: {{ramp: {{start: {ts}, duration: {ramp}}}, sharpening: {{type: power, exponent: 1.2}}}}
 diagnostics: {{reference_velocity: {U_PEAK}, reference_area: {(BEAM_Y[1] - BEAM_Y[0]) * (BEAM_Z[1] - BEAM_Z[0]):.10g}}}
@@ -271,11 +272,13 @@ def run_one(a, dp, ts):
         name += "_" + a.solid_force
     if a.gmax is not None:
         name += f"_g{a.gmax:g}".replace(".", "p")
+    if a.stabilisation_scale != 1.0:
+        name += f"_s{a.stabilisation_scale:g}".replace(".", "p")
     src = os.path.join(a.out, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     cells = make_case(os.path.join(src, "case"), dp, geometry, a.t_end, a.dt, a.output_interval, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, dp, geometry, ts, a.ramp, a.kind, a.damping,
-                a.output_interval, a.solid_force)
+                a.output_interval, a.solid_force, a.stabilisation_scale)
     run_dir = os.path.join(a.out, name)
     if a.setup_only:
         print(f"{name}: case and config in {src} ({cells} cells)")
@@ -352,6 +355,8 @@ def main():
     ap.add_argument("--t-end", type=float, default=6.0)
     ap.add_argument("--dt", type=float, default=1e-3)
     ap.add_argument("--output-interval", type=float, default=0.02)
+    ap.add_argument("--stabilisation-scale", type=float, default=1.0,
+                    help="pd.stabilisation_scale (docs/pd.md, 'Stabilisation and bending')")
     ap.add_argument("--damping", type=float, default=10.0,
                     help="pd.damping theta [1/s]: the paper's gamma = 0.005 (Section 2.5) at its dt = 1e-3 s, "
                          "theta = 2 gamma / dt (22)")

@@ -9,12 +9,14 @@
 #    (larger gMax: the interior pressure of the deforming beam feeds back unstably at d_p = 0.025);
 #  - no instability: no free particle faster than 0.2 m/s at any output (the beam's own velocity scale is
 #    u_x / (T / 4) ~ 0.07 m/s for its first period T ~ 0.8 s).
+# pd.stabilisation_scale 1/3 (docs/pd.md, 'Stabilisation and bending'). Measured: u_x 8.5 mm at 2 s (the
+# beam is two particles thick here; 14.65 mm at d_p = 0.025), forces 5.17 / 5.24 N.
 if(NOT TFSI_BUILD_FOAM_ADAPTER)
   return()
 endif()
 add_test(NAME integration.beam.coarse
          COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/benchmarks/beam/beam.py --dp 0.05 --dt 0.002 --ts 0 --ramp 0.5
-                 --solid-force reaction --gmax 0.9 --t-end 2.0 --output-interval 0.05 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/beam
+                 --solid-force reaction --gmax 0.9 --stabilisation-scale 0.333 --t-end 2.0 --output-interval 0.05 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/beam
                  --assert-ux 7 30 --assert-force-balance 0.1 --assert-max-speed 0.2)
 set_tests_properties(integration.beam.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
                      ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
