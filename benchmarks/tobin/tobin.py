@@ -156,7 +156,7 @@ X_SPLIT = 4.82e-3
 
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="slip",
-                region_anchors=True):
+                stab_scale=1.0, region_anchors=True):
     # Anchors along the lower half of the tube from just upstream of the clot to the outlet: the clot
     # adheres there and, once detached, slides along it (the upper half is out of its reach at these flow
     # rates; drop `region` to anchor the whole wall).
@@ -167,7 +167,7 @@ version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
-pd: {{damping: 0, courant: 0.01, collision_radius: 0.55, stability: {stability}}}
+pd: {{damping: 0, courant: 0.01, collision_radius: 0.55, stability: {stability}, stabilisation_scale: {stab_scale}}}
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
 walls:
   - name: tube
@@ -267,6 +267,8 @@ def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
     if a.solid_force != "slip":
         tag += f"_{a.solid_force}"
+    if a.stabilisation_scale != 1.0:
+        tag += f"_s{a.stabilisation_scale:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -277,7 +279,7 @@ def run_one(a, ka, flow):
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
-                a.solid_force)
+                a.solid_force, a.stabilisation_scale)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -374,6 +376,7 @@ def main():
     ap.add_argument("--np-engine", type=int, default=1)
     ap.add_argument("--solid-force", choices=["slip", "reaction"], default="slip",
                     help="coupling.solid_force (docs/architecture.md); reaction needs --gmax 0.9")
+    ap.add_argument("--stabilisation-scale", type=float, default=1.0, help="pd.stabilisation_scale (docs/pd.md)")
     ap.add_argument("--gmax", type=float, default=None, help="gMax of the forcing fvOption (default 1 - 1e-6)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
