@@ -72,7 +72,7 @@ std::vector<Entry> declare() {
 
   add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));
   add(key("coupling", "active_margin", VT::Number).optional("2 * particles.spacing").ge(0).in("m").doc_("Margin around the bodies' bounding boxes inside which CFD cells take part in the coupling."));
-  add(key("coupling", "solid_force", VT::String).def("slip").one_of({"slip", "reaction"}).doc_("Fluid force (32) on the particles: slip: from the forced fluid velocity (only the slip in partly covered cells acts); reaction: minus the direct forcing (Uhlmann), less the inertia of the fluid inside the body (Kempe & Froehlich), under-relaxed by 0.5; use with gMax 0.99 in the tfsiDirectForcing fvOption (docs/architecture.md, Forcing)."));
+  add(key("coupling", "solid_force", VT::String).def("slip").one_of({"slip", "reaction"}).doc_("Fluid force (32) on the particles: slip: from the forced fluid velocity (only the slip in partly covered cells acts); reaction: minus the direct forcing (Uhlmann), less the inertia of the fluid inside the body (Kempe & Froehlich), under-relaxed by 0.5; use with gMax 0.9 in the tfsiDirectForcing fvOption (0.95 and above are unstable: docs/stability.md; docs/architecture.md, Forcing)."));
 
   add(key("fluid", "rho", VT::Number).required().gt(0).in("kg/m^3").doc_("Fluid density rho_f (eqs. 32, 43)."));
 
