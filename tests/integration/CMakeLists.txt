@@ -67,4 +67,5 @@ foreach(case IN ITEMS "detached;1e3" "attached;200e3")
   set_tests_properties(integration.tobin.coarse_${expect} PROPERTIES LABELS integration RUN_SERIAL TRUE
                        TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
 endforeach()
+add_subdirectory(sphere)
 add_subdirectory(beam)
