@@ -43,7 +43,6 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -148,17 +147,10 @@ boundary
     return int(np.prod([sum(n for n, _ in c) for c in (cx, cy, cz)]))
 
 
-def foam(args, case):
-    env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
-    p = subprocess.run(args + ["-case", case], capture_output=True, text=True, env=env)
-    if p.returncode != 0:
-        raise SystemExit(f"{' '.join(args)} failed in {case}:\n{p.stdout[-1500:]}\n{p.stderr[-1500:]}")
-
-
 def read_centres(case):
     """Cell centres and inlet face centres, from postProcess -func writeCellCentres (written to 0/C)."""
     os.makedirs(f"{case}/0", exist_ok=True)
-    foam(["postProcess", "-func", "writeCellCentres", "-time", "0"], case)
+    fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
     text = open(f"{case}/0/C").read()
     cells = fc.read_vectors(f"{case}/0/C")
     b = text[text.index("inlet", text.index("boundaryField")):]
@@ -187,7 +179,7 @@ def make_case(case, dp, geometry, t_end, dt, write_interval, gmax=None):
     if gmax is not None:  # cap of g in the forcing coefficient g/(1 - g) (tfsiDirectForcing, default 1 - 1e-6)
         opts = open(f"{case}/constant/fvOptions").read()
         fc.write(f"{case}/constant/fvOptions", opts.replace("fields (U);", f"fields (U); gMax {gmax:.10g};"))
-    foam(["blockMesh"], case)
+    fc.run_foam(case, "blockMesh")
     centres, inlet = read_centres(case)
     fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""
 dimensions [0 1 -1 0 0 0 0];

@@ -61,6 +61,19 @@ functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} }}
 """)
 
 
+def run_foam(case, *args):
+    """Runs one OpenFOAM utility or solver on `case` (WM_PROJECT_DIR set for Debian's OpenFOAM), appends its
+    output to case/log.<tool> and returns its stdout; exits with the output's tail on failure."""
+    env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
+    p = subprocess.run(list(args) + ["-case", case], capture_output=True, text=True, env=env)
+    log = os.path.join(case, f"log.{args[0]}")
+    with open(log, "a") as f:
+        f.write(p.stdout + p.stderr)
+    if p.returncode != 0:
+        raise SystemExit(f"{args[0]} failed in {case} (log: {log}):\n{p.stdout[-1500:]}{p.stderr[-1500:]}")
+    return p.stdout
+
+
 def run_tfsi(case, config, run_dir, np_fluid=1, np_engine=1, live=False):
     """Runs the coupled job; returns wall seconds. Exits with the job's log tail on failure. live: show the
     launcher's progress lines as they come instead of capturing them."""

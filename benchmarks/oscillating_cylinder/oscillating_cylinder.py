@@ -30,7 +30,6 @@ import csv
 import math
 import os
 import shutil
-import subprocess
 import sys
 import time
 from collections import defaultdict
@@ -239,14 +238,6 @@ boundaryField { cylinder { type zeroGradient; } farfield { type zeroGradient; } 
     return dict(nt=nt, nr=nr, first=first, dt=dt, sample_times=[k * dt for k in sample_steps])
 
 
-def foam(case, *args):
-    env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
-    with open(os.path.join(case, f"log.{args[0]}"), "w") as log:
-        p = subprocess.run(list(args) + ["-case", case], stdout=log, stderr=subprocess.STDOUT, env=env)
-    if p.returncode != 0:
-        raise SystemExit(f"{args[0]} failed in {case} (log: {case}/log.{args[0]})")
-
-
 def bodyfitted_sampler(case, t):
     """Lab-frame velocity (u, v) / u_m at lab points (x, y) at time t: the mesh has moved by x_c(t), so a lab point
     is the mesh-frame point (x - x_c, y); inside the cylinder the velocity is the cylinder's."""
@@ -275,11 +266,11 @@ def run_bodyfitted(out, nt, steps_per_period, far):
     case = os.path.join(out, name)
     shutil.rmtree(case, ignore_errors=True)
     info = make_bodyfitted_case(case, nt, steps_per_period, far)
-    foam(case, "blockMesh")
-    foam(case, "checkMesh")
-    foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
+    fc.run_foam(case, "blockMesh")
+    fc.run_foam(case, "checkMesh")
+    fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
     t0 = time.time()
-    foam(case, "pimpleFoam")
+    fc.run_foam(case, "pimpleFoam")
     wall = time.time() - t0
     keep = {time_dir(case, t) for t in info["sample_times"]} | {os.path.join(case, "0")}
     for d in os.listdir(case):  # the write interval is the steps' gcd: drop the time folders not sampled

@@ -23,7 +23,6 @@ import csv
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -77,27 +76,16 @@ directions (tan1 tan2 normal); useHexTopology yes; geometricCut no; writeMesh no
 """)
 
 
-def foam(case, *args):
-    env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
-    p = subprocess.run(list(args) + ["-case", case], capture_output=True, text=True, env=env)
-    log = os.path.join(case, f"log.{args[0]}")
-    with open(log, "a") as f:
-        f.write(p.stdout + p.stderr)
-    if p.returncode != 0:
-        raise SystemExit(f"{args[0]} failed in {case} (log: {log}):\n{p.stdout[-1500:]}{p.stderr[-1500:]}")
-    return p.stdout
-
-
 def make_mesh(case, n):
     """Base mesh, then refinement in the boxes from the coarsest to the finest (each halves the spacing)."""
     levels, h0 = refinement_levels(n)
     write_base_mesh(case, h0)
-    foam(case, "blockMesh")
+    fc.run_foam(case, "blockMesh")
     for box in reversed(BOXES[:levels]):
         write_refinement_dicts(case, box)
-        foam(case, "topoSet")
-        foam(case, "refineMesh", "-overwrite", "-dict", "system/refineMeshDict")
-    check = foam(case, "checkMesh")
+        fc.run_foam(case, "topoSet")
+        fc.run_foam(case, "refineMesh", "-overwrite", "-dict", "system/refineMeshDict")
+    check = fc.run_foam(case, "checkMesh")
     if "Mesh OK" not in check:
         raise SystemExit(f"checkMesh does not pass for D/{n} (log: {case}/log.checkMesh)")
     return levels, h0
