@@ -2,6 +2,7 @@
 add_library(tfsi_pd STATIC
   src/shape.cpp
   src/model.cpp
+  src/model_state.cpp
   src/nosb_kernels.cpp
 )
 target_include_directories(tfsi_pd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

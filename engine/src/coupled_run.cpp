@@ -4,6 +4,7 @@
 #include "rigid_cloud.hpp"
 #include "wall_anchors.hpp"
 #include "tfsi/coupling/protocol.hpp"
+#include "tfsi/output/checkpoint.hpp"
 #include "tfsi/output/particle_writer.hpp"
 #include "tfsi/pd_mpi/distributed_model.hpp"
 
@@ -17,6 +18,7 @@
 #include <stdexcept>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -37,8 +39,8 @@ struct MeshTotals {
 
 class EngineRun {
  public:
-  EngineRun(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter)
-      : cfg_(cfg), app_(app), inter_(inter), timeout_(cfg.coupling.timeout_s) {
+  EngineRun(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter, bool restart)
+      : cfg_(cfg), app_(app), inter_(inter), timeout_(cfg.coupling.timeout_s), restart_(restart) {
     MPI_Comm_rank(app_, &rank_);
     MPI_Comm_size(app_, &size_);
     MPI_Comm_remote_size(inter_, &n_fluid_);
@@ -51,16 +53,24 @@ class EngineRun {
   int run() {
     handshake();
     make_particles();
-    open_output();
-    regroup();
-    write_output(hello_.start_time, 0);
+    long step = 0;
+    if (restart_) step = restore_checkpoint();
+    open_output(step);
+    regroup(restart_ ? &restored_boxes_ : nullptr);
+    if (!restart_)
+      write_output(hello_.start_time, 0);
+    else if (writer_->last_output_time() < hello_.start_time - 1e-9 * std::max(1.0, std::fabs(hello_.start_time)))
+      write_output(hello_.start_time, step, /*final_output=*/true);
     const auto wall0 = std::chrono::steady_clock::now();
     auto last_print = wall0;
-    long step = 0;
+    const long step0 = step;
     double t = hello_.start_time;
     while (true) {
       const cpl::StepHeader h = receive_velocity();
       const bool stop = static_cast<cpl::Command>(static_cast<int>(h.command)) == cpl::Command::stop;
+      // OpenFOAM has just written this time: the engine's state is of the same instant (before the forces
+      // of this step touch the reaction-force history), so this is where a restart can pick up.
+      if (h.write_time > 0) write_checkpoint_if_due(h.time, step);
       // Diagnostics of the fluid state at h.time: the fluid's forcing (in h) and the hydrodynamic force (32)
       // on the particles, from the velocities just received (a stop message carries none).
       const Forces forces = stop ? Forces(cfg_.bodies.size()) : hydrodynamic_forces(h.dt);
@@ -100,7 +110,7 @@ class EngineRun {
           std::chrono::duration<double>(now - last_print).count() > 1.0) {
         last_print = now;
         const double wall = std::chrono::duration<double>(now - wall0).count();
-        const double rate = step / std::max(wall, 1e-9);
+        const double rate = (step - step0) / std::max(wall, 1e-9);
         const double eta = (hello_.end_time - (t + dt)) / std::max(dt, 1e-300) / std::max(rate, 1e-9);
         char pd_part[160] = "";
         if (pd_)
@@ -433,22 +443,259 @@ class EngineRun {
     return pd_->advance(dt);
   }
 
-  void open_output() {
+  // Output folder, resolved config, the coupling CSV (kept open on rank 0) and the particle writer. On a
+  // restart at step `step0` the CSV keeps its rows before that step and the particle file its outputs up to
+  // the restart time: both then read as if the run had never stopped.
+  void open_output(long step0 = 0) {
     const fs::path dir(cfg_.run.output_dir);
     if (rank_ == 0) {
       std::error_code ec;
       fs::create_directories(dir, ec);
       if (ec) cpl::abort_job(side, "cannot create output folder " + dir.string() + ": " + ec.message(), 5);
       std::ofstream(dir / (cfg_.run.name + "_resolved.yaml")) << config::resolved_yaml(cfg_);
-      std::ofstream csv(dir / (cfg_.run.name + "_coupling.csv"));
-      csv << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells,"
+      const fs::path csv_path = dir / (cfg_.run.name + "_coupling.csv");
+      std::string kept;
+      if (restart_) {
+        std::ifstream in(csv_path);
+        std::string line;
+        bool header = true;
+        while (std::getline(in, line)) {
+          if (!header && std::atol(line.c_str()) >= step0) break;
+          kept += line + "\n";
+          header = false;
+        }
+      }
+      if (kept.empty()) {
+        std::ostringstream h;
+        h << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells,"
              "fluid_fx,fluid_fy,fluid_fz,solid_fx,solid_fy,solid_fz,power_fluid,power_solid,power_net,cd,cl,"
              "pd_substeps,max_damage,surface_damage";
-      for (const auto& b : cfg_.bodies) csv << "," << b.name << "_fx," << b.name << "_fy," << b.name << "_fz";
-      csv << "\n";
+        for (const auto& b : cfg_.bodies) h << "," << b.name << "_fx," << b.name << "_fy," << b.name << "_fz";
+        kept = h.str() + "\n";
+      }
+      const fs::path tmp = csv_path.string() + ".tmp";
+      std::ofstream(tmp, std::ios::trunc) << kept;
+      fs::rename(tmp, csv_path, ec);
+      if (ec) cpl::abort_job(side, "cannot write " + csv_path.string() + ": " + ec.message(), 5);
+      csv_.open(csv_path, std::ios::app);
     }
     MPI_Barrier(app_);
     writer_ = std::make_unique<output::ParticleWriter>(app_, (dir / (cfg_.run.name + ".h5")).string());
+    if (restart_) writer_->resume(hello_.start_time);
+  }
+
+  // ---- checkpoint / restart (docs/checkpoint.md) --------------------------------------------------
+
+  // Gathers every rank's `local` on rank 0 (rank order); empty elsewhere.
+  std::vector<double> gather_to_root(const std::vector<double>& local) const {
+    int n = static_cast<int>(local.size());
+    std::vector<int> counts(size_), displs(size_, 0);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, app_);
+    std::vector<double> all;
+    if (rank_ == 0) {
+      for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+      all.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
+    }
+    MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, app_);
+    return all;
+  }
+
+  std::string checkpoint_dir() const { return (fs::path(cfg_.run.output_dir) / "checkpoints").string(); }
+
+  void write_checkpoint_if_due(double t, long step) {
+    const double interval = cfg_.run.checkpoint_interval ? *cfg_.run.checkpoint_interval : 0.0;
+    if (cfg_.run.checkpoint_interval && interval <= 0) return;  // checkpoint_interval: 0 = none
+    const double tol = 1e-9 * std::max(1.0, std::fabs(t));
+    if (next_checkpoint_ < 0) next_checkpoint_ = hello_.start_time + interval;
+    if (t < next_checkpoint_ - tol) return;
+    if (interval > 0)
+      while (next_checkpoint_ <= t + tol) next_checkpoint_ += interval;
+    else
+      next_checkpoint_ = t;  // every OpenFOAM write time
+    write_checkpoint(t, step);
+  }
+
+  // The engine state at time t, before the step from t: everything the time loop carries from one step to
+  // the next (the PD model, the rigid particles, the detachment record, the reaction-force history, the
+  // output and regroup schedule). Gathered to rank 0, written there atomically.
+  void write_checkpoint(double t, long step) {
+    output::Checkpoint c;
+    c.time = t;
+    c.step = step;
+    c.run = cfg_.run.name;
+    if (pd_) {
+      const auto g = pd_->gather_state(0);
+      std::vector<double> dt_local;  // (gid, detach time) of the owned particles
+      for (std::size_t i = 0; i < pd_->local().size(); ++i)
+        if (pd_->owned()[i]) dt_local.insert(dt_local.end(), {static_cast<double>(pd_->global_ids()[i]), detach_time_[i]});
+      const std::vector<double> dt_all = gather_to_root(dt_local);
+      if (rank_ == 0) {
+        c.real["pd_time"] = {g.time};
+        c.real["pd_y"] = g.y;
+        c.real["pd_v"] = g.v;
+        c.real["pd_a"] = g.a;
+        c.real["pd_b"] = g.b;
+        c.real["pd_drag_u"] = g.drag_u;
+        c.real["pd_drag_c"] = g.drag_c;
+        c.real["pd_bond_factor"] = g.bond_factor;
+        c.real["pd_adhesive_factor"] = g.adhesive_factor;
+        c.integer["pd_bond_offsets"] = g.bond_offsets;
+        c.integer["pd_bond_neighbour"] = g.bond_neighbour;
+        c.integer["pd_adhesive_offsets"] = g.adhesive_offsets;
+        c.integer["pd_adhesive_anchor"] = g.adhesive_anchor;
+        std::vector<double> det(pd_->num_global(), -1.0);
+        for (std::size_t k = 0; k + 1 < dt_all.size(); k += 2) det[static_cast<std::size_t>(dt_all[k])] = dt_all[k + 1];
+        c.real["pd_detach_time"] = det;
+      }
+    }
+    std::vector<double> rigid;  // id, x(3), v(3) of this rank's static / prescribed particles
+    for (std::size_t p = 0; p < cloud_.size(); ++p) {
+      rigid.push_back(static_cast<double>(cloud_.id[p]));
+      rigid.insert(rigid.end(), cloud_.x.begin() + 3 * p, cloud_.x.begin() + 3 * p + 3);
+      rigid.insert(rigid.end(), cloud_.v.begin() + 3 * p, cloud_.v.begin() + 3 * p + 3);
+    }
+    std::vector<double> reaction;  // id, v_prev(3), relaxed difference(3)
+    for (const auto& [id, v] : v_prev_) {
+      const auto d = d_relaxed_.find(id);
+      reaction.push_back(static_cast<double>(id));
+      reaction.insert(reaction.end(), v.begin(), v.end());
+      for (int k = 0; k < 3; ++k) reaction.push_back(d != d_relaxed_.end() ? d->second[k] : 0.0);
+    }
+    std::vector<double> boxes{static_cast<double>(announced_.size())};  // this rank's announced boxes
+    for (const Box& b : announced_) boxes.insert(boxes.end(), {b.valid ? 1.0 : 0.0, b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]});
+    const std::vector<double> rigid_all = gather_to_root(rigid), reaction_all = gather_to_root(reaction);
+    const std::vector<double> boxes_all = gather_to_root(boxes);
+    if (rank_ != 0) return;
+    c.real["rigid"] = rigid_all;
+    c.real["reaction"] = reaction_all;
+    c.real["boxes"] = boxes_all;
+    c.real["engine"] = {clot_detach_time_, clot_dg_, max_damage_, next_output_, last_output_time_,
+                        static_cast<double>(regroups_), next_checkpoint_, static_cast<double>(last_subcycles_)};
+    c.integer["layout"] = {static_cast<std::int64_t>(n_particles_global_), size_,
+                           static_cast<std::int64_t>(pd_ ? pd_->num_global() : 0)};
+    const std::string path = output::checkpoint_path(checkpoint_dir(), cfg_.run.name, step);
+    try {
+      output::write_checkpoint(path, c);
+    } catch (const std::exception& e) {
+      cpl::abort_job(side, e.what(), 5);
+    }
+    // Keep the newest run.checkpoint_keep.
+    auto all = output::list_checkpoints(checkpoint_dir(), cfg_.run.name);
+    std::error_code ec;
+    for (std::size_t k = 0; k + static_cast<std::size_t>(cfg_.run.checkpoint_keep) < all.size(); ++k)
+      fs::remove(all[k].path, ec);
+    std::printf("[tfsi engine] checkpoint at t = %.9g s (step %ld): %s\n", t, step, path.c_str());
+    std::fflush(stdout);
+  }
+
+  // Restart: the checkpoint whose time is the fluid's start time; returns its step number.
+  long restore_checkpoint() {
+    const double t0 = hello_.start_time;
+    const auto all = output::list_checkpoints(checkpoint_dir(), cfg_.run.name);
+    const output::CheckpointEntry* hit = nullptr;
+    for (const auto& e : all)
+      if (std::fabs(e.time - t0) <= 1e-9 * std::max(1.0, std::fabs(t0))) hit = &e;
+    if (!hit) {
+      std::string have;
+      for (const auto& e : all) have += (have.empty() ? "" : ", ") + std::to_string(e.time);
+      cpl::abort_job(side, "--restart: no checkpoint of run '" + cfg_.run.name + "' at the fluid's start time t = " +
+                               std::to_string(t0) + " s in " + checkpoint_dir() +
+                               (have.empty() ? " (none there)" : " (have t = " + have + " s)") +
+                               "; start the fluid from a checkpoint time (controlDict startFrom latestTime, or "
+                               "startTime <t>)",
+                     2);
+    }
+    output::Checkpoint c;
+    try {
+      c = output::read_checkpoint(hit->path);
+    } catch (const std::exception& e) {
+      cpl::abort_job(side, std::string("--restart: ") + e.what(), 2);
+    }
+    const auto& layout = c.integer["layout"];
+    const std::int64_t n_pd = pd_ ? static_cast<std::int64_t>(pd_->num_global()) : 0;
+    if (layout.size() != 3 || layout[0] != static_cast<std::int64_t>(n_particles_global_) || layout[2] != n_pd)
+      cpl::abort_job(side, "--restart: " + hit->path + " holds another scene (" +
+                               (layout.size() == 3 ? std::to_string(layout[0]) + " particles, " + std::to_string(layout[2]) + " deformable" : std::string("no layout")) +
+                               "; this config makes " + std::to_string(n_particles_global_) + ", " + std::to_string(n_pd) + ")",
+                     2);
+    try {
+      if (pd_) {
+        pd_mpi::DistributedModel::GlobalState g;
+        g.time = c.real["pd_time"].at(0);
+        g.y = c.real["pd_y"];
+        g.v = c.real["pd_v"];
+        g.a = c.real["pd_a"];
+        g.b = c.real["pd_b"];
+        g.drag_u = c.real["pd_drag_u"];
+        g.drag_c = c.real["pd_drag_c"];
+        g.bond_factor = c.real["pd_bond_factor"];
+        g.adhesive_factor = c.real["pd_adhesive_factor"];
+        g.bond_offsets = c.integer["pd_bond_offsets"];
+        g.bond_neighbour = c.integer["pd_bond_neighbour"];
+        g.adhesive_offsets = c.integer["pd_adhesive_offsets"];
+        g.adhesive_anchor = c.integer["pd_adhesive_anchor"];
+        pd_->restore_state(g);
+        const auto& det = c.real["pd_detach_time"];
+        for (std::size_t i = 0; i < pd_->local().size(); ++i)
+          detach_time_[i] = det.at(static_cast<std::size_t>(pd_->global_ids()[i]));
+      }
+    } catch (const std::exception& e) {
+      cpl::abort_job(side, "--restart: " + hit->path + ": " + e.what(), 2);
+    }
+    std::unordered_map<std::int64_t, std::size_t> where;
+    for (std::size_t p = 0; p < cloud_.size(); ++p) where[cloud_.id[p]] = p;
+    const auto& rigid = c.real["rigid"];
+    for (std::size_t k = 0; k + 7 <= rigid.size(); k += 7) {
+      const auto it = where.find(static_cast<std::int64_t>(rigid[k]));
+      if (it == where.end()) continue;
+      for (int a = 0; a < 3; ++a) {
+        cloud_.x[3 * it->second + a] = rigid[k + 1 + a];
+        cloud_.v[3 * it->second + a] = rigid[k + 4 + a];
+      }
+    }
+    refresh_solid();
+    std::unordered_map<std::int64_t, int> mine;
+    for (std::size_t p = 0; p < solid_.size(); ++p) mine[solid_.id[p]] = 1;
+    const auto& reaction = c.real["reaction"];
+    for (std::size_t k = 0; k + 7 <= reaction.size(); k += 7) {
+      const std::int64_t id = static_cast<std::int64_t>(reaction[k]);
+      if (!mine.count(id)) continue;
+      v_prev_[id] = {reaction[k + 1], reaction[k + 2], reaction[k + 3]};
+      d_relaxed_[id] = {reaction[k + 4], reaction[k + 5], reaction[k + 6]};
+    }
+    const auto& e = c.real["engine"];
+    clot_detach_time_ = e.at(0);
+    clot_dg_ = e.at(1);
+    max_damage_ = e.at(2);
+    next_output_ = e.at(3);
+    last_output_time_ = e.at(4);
+    regroups_ = static_cast<int>(e.at(5));
+    next_checkpoint_ = e.at(6);
+    last_subcycles_ = static_cast<int>(e.at(7));
+    // The active boxes this rank announced (same number of engine ranks only; otherwise they are rebuilt
+    // around the particles, which exchanges the same cells near the bodies).
+    restored_boxes_.clear();
+    const auto& boxes = c.real["boxes"];
+    if (layout[1] == size_) {
+      std::size_t k = 0;
+      for (int r = 0; r <= rank_ && k < boxes.size(); ++r) {
+        const std::size_t nb = static_cast<std::size_t>(boxes[k++]);
+        for (std::size_t b = 0; b < nb; ++b, k += 7) {
+          if (r != rank_) continue;
+          Box bx;
+          bx.valid = boxes[k] > 0;
+          for (int a = 0; a < 3; ++a) {
+            bx.min[a] = boxes[k + 1 + a];
+            bx.max[a] = boxes[k + 4 + a];
+          }
+          restored_boxes_.push_back(bx);
+        }
+      }
+    }
+    if (rank_ == 0)
+      std::printf("[tfsi engine] restart from %s: t = %.9g s, step %lld\n", hit->path.c_str(), c.time,
+                  static_cast<long long>(c.step));
+    return static_cast<long>(c.step);
   }
 
   // Has every body stayed inside the box announced for it at the last regroup?
@@ -459,10 +706,13 @@ class EngineRun {
     return true;
   }
 
-  void regroup() {
+  void regroup(const std::vector<Box>* saved = nullptr) {
     // One active box per body held by this rank (particle cuboids grown by the margin): cells between
-    // bodies, or inside a hollow body, are not exchanged.
-    announced_ = body_boxes(solid_, cfg_.coupling.active_margin, cfg_.bodies.size());
+    // bodies, or inside a hollow body, are not exchanged. A restart re-announces the checkpoint's boxes.
+    if (saved && saved->size() == cfg_.bodies.size())
+      announced_ = *saved;
+    else
+      announced_ = body_boxes(solid_, cfg_.coupling.active_margin, cfg_.bodies.size());
     std::vector<double> msg{0.0};
     for (const Box& b : announced_) {
       if (!b.valid) continue;
@@ -638,7 +888,7 @@ class EngineRun {
       cd = (fb[0] * dg.drag_direction[0] + fb[1] * dg.drag_direction[1] + fb[2] * dg.drag_direction[2]) / q;
       cl = (fb[0] * dg.lift_direction[0] + fb[1] * dg.lift_direction[1] + fb[2] * dg.lift_direction[2]) / q;
     }
-    std::ofstream csv(fs::path(cfg_.run.output_dir) / (cfg_.run.name + "_coupling.csv"), std::ios::app);
+    std::ofstream& csv = csv_;
     char line[1024];
     std::snprintf(line, sizeof line,
                   "%ld,%.12g,%.12g,%ld,%zu,%.12g,%.0f,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g",
@@ -653,6 +903,7 @@ class EngineRun {
         csv << line;
       }
     csv << "\n";
+    csv.flush();  // readable up to the last step if the job dies
   }
 
   void write_output(double t, long step, bool final_output = false) {
@@ -743,12 +994,16 @@ class EngineRun {
   long fault_step_ = -1;
   bool regroup_every_step_ = false;
   std::unique_ptr<output::ParticleWriter> writer_;
+  std::ofstream csv_;                 // rank 0: <name>_coupling.csv
+  bool restart_ = false;
+  double next_checkpoint_ = -1;       // next checkpoint time (-1: not yet set)
+  std::vector<Box> restored_boxes_;   // restart: this rank's active boxes at the checkpoint
 };
 
 }  // namespace
 
-int run_coupled(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter) {
-  EngineRun run(cfg, app, inter);
+int run_coupled(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter, bool restart) {
+  EngineRun run(cfg, app, inter, restart);
   return run.run();
 }
 

@@ -17,7 +17,9 @@
 namespace {
 
 const char* const usage =
-    "usage: tfsi-engine run CONFIG.yaml     run as the engine of a coupled MPMD job\n"
+    "usage: tfsi-engine run CONFIG.yaml [--restart]\n"
+    "                                       run as the engine of a coupled MPMD job; --restart: continue\n"
+    "                                       from the checkpoint at the fluid's start time (docs/checkpoint.md)\n"
     "       tfsi-engine check CONFIG.yaml   validate the config (no MPI); exit 0 if valid, 2 if not\n"
     "       tfsi-engine info CONFIG.yaml    what the scene will compute: bodies, particles, work, memory\n"
     "       tfsi-engine schema              print the config reference (docs/config.md)\n"
@@ -65,7 +67,7 @@ int info(const std::string& path) {
   return 0;
 }
 
-int run(const std::string& path) {
+int run(const std::string& path, bool restart) {
   MPI_Init(nullptr, nullptr);
   tfsi::config::RunConfig cfg;
   try {
@@ -78,7 +80,7 @@ int run(const std::string& path) {
   MPI_Comm inter = tfsi::coupling::connect(app, tfsi::coupling::engine_app);
   int status = 0;
   try {
-    status = tfsi::engine::run_coupled(cfg, app, inter);
+    status = tfsi::engine::run_coupled(cfg, app, inter, restart);
   } catch (const std::exception& e) {
     tfsi::coupling::abort_job("tfsi engine", e.what(), 1);
   }
@@ -105,9 +107,12 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "info" && argc == 3) return info(argv[2]);
-  if ((cmd == "check" || cmd == "run") && argc == 3) return cmd == "check" ? check(argv[2]) : run(argv[2]);
-  if (argc == 2 && cmd.size() > 5 && (cmd.rfind(".yaml") == cmd.size() - 5 || cmd.rfind(".yml") == cmd.size() - 4))
-    return run(cmd);
+  if (cmd == "check" && argc == 3) return check(argv[2]);
+  const bool restart = argc > 2 && std::string(argv[argc - 1]) == "--restart";
+  const int nargs = argc - (restart ? 1 : 0);
+  if (cmd == "run" && nargs == 3) return run(argv[2], restart);
+  if (nargs == 2 && cmd.size() > 5 && (cmd.rfind(".yaml") == cmd.size() - 5 || cmd.rfind(".yml") == cmd.size() - 4))
+    return run(cmd, restart);
   std::fputs(usage, stderr);
   return 2;
 }

@@ -39,7 +39,7 @@ Foam::volScalarField& storeScalar(const Foam::fvMesh& mesh, const Foam::word& na
     (
         IOobject
         (
-            name, mesh.time().timeName(), mesh, IOobject::NO_READ,
+            name, mesh.time().timeName(), mesh, IOobject::READ_IF_PRESENT,
             writeIt ? IOobject::AUTO_WRITE : IOobject::NO_WRITE
         ),
         mesh,
@@ -82,16 +82,22 @@ Foam::functionObjects::tfsiCoupling::tfsiCoupling
 {
     storeScalar(mesh_, "alpha_s", true);
     storeScalar(mesh_, "g_s", false);
-    storeScalar(mesh_, "tfsi_c", false);  // forcing coefficient c_P/V_P (1/s), set by tfsiDirectForcing
+    // forcing coefficient c_P/V_P (1/s), set by tfsiDirectForcing; written so that a restart sends the
+    // same forcing diagnostics (and reaction velocity) as the uninterrupted run
+    storeScalar(mesh_, "tfsi_c", true);
     auto* Us = new volVectorField
     (
-        IOobject("U_s", mesh_.time().timeName(), mesh_, IOobject::NO_READ, IOobject::AUTO_WRITE),
+        IOobject("U_s", mesh_.time().timeName(), mesh_, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
         mesh_,
         dimensionedVector(dimVelocity, Zero)
     );
     Us->store();
 
+    // On a restart alpha_s, U_s and tfsi_c of the written time are read back (READ_IF_PRESENT): the first
+    // message then carries the same forcing diagnostics and, for solid_force reaction, the same u_r as
+    // the uninterrupted run sent at that time.
     connect();
+    measureForcing();
     computeCellBoxes();
     regroup();
     // The forcing of the first time step needs alpha_s and U_s now: Time calls execute() only from the
@@ -267,6 +273,7 @@ tfsi::coupling::StepHeader Foam::functionObjects::tfsiCoupling::header(const int
     h.solid_cells = solidCells_;
     for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcingForce_[k];
     h.fluid_power = forcingPower_;
+    h.write_time = t.writeTime() ? 1 : 0;
     return h;
 }
 

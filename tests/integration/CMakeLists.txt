@@ -26,6 +26,8 @@ foreach(side engine fluid)
            COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/kill kill --side ${side})
 endforeach()
 add_test(NAME integration.launch.cluster_forms COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/cluster cluster)
+add_test(NAME integration.restart.bitwise
+         COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/restart restart --solid-force reaction)
 add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/guards guards)
 add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/bad badconfig)
 get_property(itests DIRECTORY PROPERTY TESTS)

@@ -11,6 +11,7 @@ Each scenario launches the real job through build/bin/tfsi and checks what cross
   badconfig  an invalid config is refused with status 2 before anything is written;
   deformable a deformable (NOSB-PD) body gives the same particles and fluid with M = 1 and M = 2;
   transport  the deformable body (rho_s = rho_f) is carried by the cavity vortex, stably, for 3 s.
+  restart    a run stopped at 0.2 s and continued with tfsi run --restart equals the uninterrupted one bit for bit.
 """
 import argparse
 import json
@@ -194,6 +195,80 @@ def scenario_deformable_transport(tfsi, work):
           "every particle stays inside the cavity")
 
 
+def scenario_restart(tfsi, work, solid_force="slip"):
+    """Checkpoint/restart (issue 8): a deformable block run 0 -> 0.4 s in one go, and the same run stopped at
+    0.2 s and continued with `tfsi run --restart` to 0.4 s (M = 2 engine ranks; tests/pd test_pd_mpi shows
+    that a checkpoint restores on any rank count). OpenFOAM writes
+    binary fields, so the fluid restarts exactly; the engine restores its checkpoint, so the restarted job
+    must reproduce the uninterrupted one bit for bit: particle states, every coupling CSV row, the output
+    times."""
+    import yaml
+    cfg = yaml.safe_load(open(os.path.join(REPO, "configs", "skeleton", "deformable.yaml")))
+    cfg["coupling"]["solid_force"] = solid_force
+    # Weak bonds: the block, dragged and sheared by the lid's boundary layer, accumulates bond damage, which the
+    # checkpoint must carry (anchors and adhesive damage: tests/pd test_pd_checkpoint, test_pd_mpi).
+    cfg["bodies"][0]["material"].update({"damage_onset": 1.001, "damage_break": 1.02})
+    cfg["bodies"][0]["shape"] = {"type": "box", "min": [0.4, 0.9, 0.0], "max": [0.6, 0.975, 0.025]}  # under the lid
+    config = os.path.join(work, "restart.yaml")
+    os.makedirs(work, exist_ok=True)
+    yaml.safe_dump(cfg, open(config, "w"))
+    control = {"writeFormat": "binary", "writeInterval": 0.1}
+    full_case = skeleton_case_copy(os.path.join(work, "case_full"), {**control, "endTime": 0.4})
+    half_case = skeleton_case_copy(os.path.join(work, "case_half"), {**control, "endTime": 0.2})
+    if solid_force == "reaction":
+        for c in (full_case, half_case):
+            fv = os.path.join(c, "constant", "fvOptions")
+            text = open(fv).read()
+            open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.9;"))
+    full, half = os.path.join(work, "full"), os.path.join(work, "half")
+    p, wall = launch(tfsi, full, 1, 2, case=full_case, config=config)
+    check(p.returncode == 0, f"the uninterrupted run exits 0 ({p.stderr.strip()[-300:]})")
+    p, wall_half = launch(tfsi, half, 1, 2, case=half_case, config=config)
+    check(p.returncode == 0, f"the run to 0.2 s exits 0 ({p.stderr.strip()[-300:]})")
+    if failures:
+        return
+    ck = sorted(os.listdir(os.path.join(half, "output", "checkpoints")))
+    check(len(ck) == 2, f"two checkpoints kept (run.checkpoint_keep = 2): {ck}")
+    with h5py.File(os.path.join(half, "output", "checkpoints", ck[-1]), "r") as f:
+        t_ck = float(f.attrs["time"])
+    check(abs(t_ck - 0.2) < 1e-12, f"the last checkpoint is at the last OpenFOAM write time, 0.2 s ({t_ck})")
+    cd = os.path.join(half, "case", "system", "controlDict")
+    text = open(cd).read()
+    open(cd, "w").write(re.sub(r"\nendTime\s+[^;]+;", "\nendTime 0.4;", text))
+    cmd = [tfsi, "run", "-n", "1", "-m", "2", "--timeout", "300", "--restart", half]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    check(r.returncode == 0, f"tfsi run --restart exits 0 ({r.stderr.strip()[-400:]})")
+    if r.returncode != 0:
+        return
+    log = open(os.path.join(half, "log.tfsi")).read()
+    check("restart from" in log, "the engine reports the checkpoint it restarted from")
+
+    def state(run):
+        with h5py.File(os.path.join(run, "output", "deformable.h5"), "r") as f:
+            keys = sorted(f["steps"].keys())
+            times = [float(f["steps"][k].attrs["time"]) for k in keys]
+            last = f["steps"][keys[-1]]
+            o = np.argsort(last["id"][:])
+            return times, last["position"][:][o], last["velocity"][:][o], last["damage"][:][o]
+    ta, xa, va, da = state(full)
+    tb, xb, vb, db = state(half)
+    # OpenFOAM restarts its clock from the time directory's name, so its times may differ in the last bit.
+    check(len(ta) == len(tb) and np.allclose(ta, tb, rtol=0, atol=1e-14), f"the same output times ({tb})")
+    check(np.array_equal(xa, xb) and np.array_equal(va, vb),
+          f"particle positions and velocities at 0.4 s equal bit for bit (max |dx| {np.abs(xa - xb).max():.3g} m)")
+    check(np.array_equal(da, db) and da.max() > 0, f"the same damage (max {da.max():.3g})")
+    ca = open(os.path.join(full, "output", "deformable_coupling.csv")).read().splitlines()
+    cb = open(os.path.join(half, "output", "deformable_coupling.csv")).read().splitlines()
+    diff = [k for k, (a, b) in enumerate(zip(ca, cb)) if a != b]
+    check(len(ca) == len(cb) and not diff,
+          f"every coupling CSV row equal ({len(ca)} vs {len(cb)} lines; first difference at line "
+          f"{diff[0] if diff else '-'})")
+    if diff:
+        print("   full: " + ca[diff[0]][:200] + "\n   half: " + cb[diff[0]][:200])
+    moved = np.abs(va).max()
+    check(moved > 1e-3, f"the block moves (max |v| {moved:.3g} m/s), so the comparison means something")
+
+
 def scenario_guards(tfsi, work):
     """Run-time guards end the job with the reason, non-zero on both programs, and leave a readable last
     output: a deformable body that pokes out of the fluid mesh, and a PD sub-step count above pd.max_substeps."""
@@ -295,6 +370,13 @@ def scenario_kill(tfsi, work, who):
     h5 = os.path.join(out, "output", "skeleton.h5")
     with h5py.File(h5, "r") as f:
         check(len(f["steps"]) >= 1, "the HDF5 output of the killed run still opens with its completed outputs")
+    # The checkpoint taken at t = 0.1 s (the first OpenFOAM write time; the kill came later) is complete.
+    ckdir = os.path.join(out, "output", "checkpoints")
+    cks = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
+    check(len(cks) >= 1 and not any(c.endswith(".tmp") for c in cks), f"the killed run left its checkpoint(s) {cks}")
+    for c in cks:
+        with h5py.File(os.path.join(ckdir, c), "r") as f:
+            check(float(f.attrs["time"]) > 0 and "rigid" in f["real"], f"checkpoint {c} opens and holds the particles")
     # Every rank of both programs is gone within 10 s of the kill (zombies are reaped by then too).
     while True:
         left = session("pimpleFoam") + session("tfsi-engine")
@@ -321,10 +403,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport",
+    ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport", "restart",
                                          "guards", "cluster"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
+    ap.add_argument("--solid-force", choices=["slip", "reaction"], default="slip")
     ap.add_argument("-n", type=int, default=2)
     ap.add_argument("-m", type=int, default=1)
     a = ap.parse_args()
@@ -342,6 +425,8 @@ def main():
         scenario_deformable_transport(a.tfsi, a.work)
     elif a.scenario == "cluster":
         scenario_cluster(a.tfsi, a.work)
+    elif a.scenario == "restart":
+        scenario_restart(a.tfsi, a.work, a.solid_force)
     elif a.scenario == "guards":
         scenario_guards(a.tfsi, a.work)
     elif a.scenario == "fail":

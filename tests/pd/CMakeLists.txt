@@ -7,6 +7,7 @@ set(TFSI_PD_TESTS
   test_pd_fracture
   test_pd_adhesion
   test_pd_heterogeneity
+  test_pd_checkpoint
 )
 foreach(t ${TFSI_PD_TESTS})
   add_executable(${t} ${t}.cpp)

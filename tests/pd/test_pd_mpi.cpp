@@ -86,6 +86,82 @@ TEST_CASE("M ranks reproduce the single-rank model to round-off", "[pd][mpi]") {
   CHECK(dist.kinetic_energy() == Approx(serial.kinetic_energy()).epsilon(1e-12));
 }
 
+TEST_CASE("a checkpoint taken on M ranks continues bit for bit on M ranks and on one", "[pd][mpi][checkpoint]") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto x = pd::lattice_points(pd::Shape::box({0, 0, 0}, {24, 6, 6}), 1.0);
+  pd::Options opt;
+  opt.damping = 0.05;
+  pd::MaterialParams mp;
+  mp.law = pd::Law::NeoHookean;
+  mp.mu = 1.0;
+  mp.kappa = 5.0;
+  mp.rho = 1.0;
+  mp.s1 = 1.02;
+  mp.s2 = 1.04;
+  mp.ka = 2.0;
+  mp.kb = 100.0 * mp.kappa;
+  // Press onto the anchors, then pull off: damage made in the first half is remembered in the second.
+  auto load = [](double t) { return t < 30.0 ? -0.02 : 0.03; };
+  auto run = [&](pd_mpi::DistributedModel& m, int from, int to) {
+    std::vector<double> bl(3 * m.local().size(), 0.0);
+    for (int n = from; n < to; ++n) {
+      for (std::size_t i = 0; i < m.local().size(); ++i) bl[3 * i + 2] = load(2.0 * n);
+      m.advance(2.0, bl.data());
+    }
+  };
+  pd_mpi::DistributedModel ref(MPI_COMM_WORLD, x, opt, mp);
+  configure(ref.local());
+  run(ref, 0, 10);
+  pd_mpi::DistributedModel::GlobalState mid = ref.gather_state(0);
+  run(ref, 10, 25);
+  std::vector<double> y_ref, d_ref;
+  ref.gather_positions(y_ref);
+  ref.gather_damage(d_ref);
+  // Every rank reads the same file in the engine: here rank 0 broadcasts what it gathered.
+  auto bcast = [&](auto& v, MPI_Datatype type) {
+    long n = static_cast<long>(v.size());
+    MPI_Bcast(&n, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+    v.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(v.data(), static_cast<int>(n), type, 0, MPI_COMM_WORLD);
+  };
+  MPI_Bcast(&mid.time, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  for (auto* f : {&mid.y, &mid.v, &mid.a, &mid.b, &mid.drag_u, &mid.drag_c, &mid.bond_factor, &mid.adhesive_factor})
+    bcast(*f, MPI_DOUBLE);
+  for (auto* f : {&mid.bond_offsets, &mid.bond_neighbour, &mid.adhesive_offsets, &mid.adhesive_anchor})
+    bcast(*f, MPI_INT64_T);
+
+  pd_mpi::DistributedModel again(MPI_COMM_WORLD, x, opt, mp);
+  configure(again.local());
+  again.restore_state(mid);
+  run(again, 10, 25);
+  std::vector<double> y, d;
+  again.gather_positions(y);
+  again.gather_damage(d);
+  double dmax = 0.0;
+  for (double v : d_ref) dmax = std::max(dmax, v);
+  INFO("ranks " << size << " max damage " << dmax);
+  CHECK(dmax > 0.05);
+  CHECK(y == y_ref);  // bit for bit
+  CHECK(d == d_ref);
+
+  // The same checkpoint on a single rank (another decomposition).
+  if (rank == 0) {
+    pd_mpi::DistributedModel one(MPI_COMM_SELF, x, opt, mp);
+    configure(one.local());
+    one.restore_state(mid);
+    run(one, 10, 25);
+    std::vector<double> y1;
+    one.gather_positions(y1);
+    CHECK(y1 == y_ref);
+  }
+  // A checkpoint of another scene is refused with a reason.
+  pd_mpi::DistributedModel::GlobalState bad = mid;
+  bad.y.resize(3);
+  CHECK_THROWS_WITH(again.restore_state(bad), Catch::Contains("particles"));
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0;

@@ -155,6 +155,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   const fs::path out = run["output_dir"].as<std::string>();
   c.run.output_dir = (out.is_absolute() ? out : file.parent_path() / out).lexically_normal().string();
   if (run["output_interval"]) c.run.output_interval = run["output_interval"].as<double>();
+  if (run["checkpoint_interval"]) c.run.checkpoint_interval = run["checkpoint_interval"].as<double>();
+  c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
   const std::string progress = run["progress"].as<std::string>();
   c.run.progress = progress == "tty"     ? ProgressMode::Tty
                    : progress == "plain" ? ProgressMode::Plain
@@ -317,6 +319,8 @@ std::string resolved_yaml(const RunConfig& c) {
   e << YAML::Key << "name" << YAML::Value << c.run.name;
   e << YAML::Key << "output_dir" << YAML::Value << c.run.output_dir;
   if (c.run.output_interval) emit_num(e, "output_interval", *c.run.output_interval);
+  if (c.run.checkpoint_interval) emit_num(e, "checkpoint_interval", *c.run.checkpoint_interval);
+  e << YAML::Key << "checkpoint_keep" << YAML::Value << c.run.checkpoint_keep;
   e << YAML::Key << "progress" << YAML::Value << to_string(c.run.progress);
   e << YAML::EndMap;
 

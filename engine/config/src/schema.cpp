@@ -68,6 +68,8 @@ std::vector<Entry> declare() {
   add(key("run", "name", VT::String).optional("the YAML file's stem (characters outside [A-Za-z0-9_.-] become _)").matches(kNamePattern).doc_("Run name; names the output files <name>.h5 and <name>.xdmf."));
   add(key("run", "output_dir", VT::String).def("output").doc_("Output folder; a relative path is relative to the YAML file's folder."));
   add(key("run", "output_interval", VT::Number).optional("the OpenFOAM case's write interval (filled in by the engine)").gt(0).in("s").doc_("Simulated time between particle outputs."));
+  add(key("run", "checkpoint_interval", VT::Number).optional("every OpenFOAM write time").ge(0).in("s").doc_("Simulated time between engine checkpoints (HDF5, <output_dir>/checkpoints/), taken at the first OpenFOAM write time at or after each interval so that the fluid's fields and the engine's state are of the same instant; 0: none. Restart with `tfsi run --restart` (docs/checkpoint.md)."));
+  add(key("run", "checkpoint_keep", VT::Integer).def("2").ge(1).le(1000000).doc_("Number of most recent checkpoints kept; older ones are deleted."));
   add(key("run", "progress", VT::String).def("auto").one_of({"auto", "tty", "plain", "off"}).doc_("Progress display: auto (tty when stdout is a terminal, else plain), tty (live line), plain (log lines), off."));
 
   add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));

@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -311,6 +313,79 @@ void ParticleWriter::write(double time, std::int64_t step, const ParticleView& v
       err = e.what();
       const std::string prefix = "particle output: ";
       if (err.rfind(prefix, 0) == 0) err.erase(0, prefix.size());
+    }
+  }
+  agree(m.comm, err);
+}
+
+double ParticleWriter::last_output_time() const {
+  return impl_->outputs.empty() ? -std::numeric_limits<double>::infinity() : impl_->outputs.back().time;
+}
+
+void ParticleWriter::resume(double keep_until) {
+  Impl& m = *impl_;
+  if (m.file >= 0 || m.closed) throw OutputError("particle output: resume() after the first write() on " + m.path);
+  int exists = 0;
+  if (m.rank == 0) exists = fs::exists(m.path) ? 1 : 0;
+  MPI_Bcast(&exists, 1, MPI_INT, 0, m.comm);
+  if (!exists) return;
+
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_mpio(fapl, m.comm, MPI_INFO_NULL);
+  H5Pset_all_coll_metadata_ops(fapl, 1);
+  H5Pset_coll_metadata_write(fapl, 1);
+  H5Pset_file_locking(fapl, 1, 1);
+  m.file = H5Fopen(m.path.c_str(), H5F_ACC_RDWR, fapl);
+  H5Pclose(fapl);
+  if (m.file < 0) throw OutputError("particle output: cannot reopen " + m.path + " to continue it (restart)");
+  const detail::H5Id steps(H5Gopen2(m.file, "steps", H5P_DEFAULT), H5Gclose);
+  if (!steps.ok()) throw OutputError("particle output: " + m.path + " has no /steps group; not a tfsi particle file");
+  H5G_info_t info;
+  H5Gget_info(steps, &info);
+  const double tol = 1e-9 * std::max(1.0, std::fabs(keep_until));
+  std::vector<std::string> drop;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const std::string name = step_name(static_cast<std::size_t>(k));
+    if (H5Lexists(steps, name.c_str(), H5P_DEFAULT) <= 0)
+      throw OutputError("particle output: " + m.path + " misses /steps/" + name + " (outputs must be contiguous)");
+    const detail::H5Id g(H5Gopen2(steps, name.c_str(), H5P_DEFAULT), H5Gclose);
+    OutputMeta meta{0.0, 0, 0, {}};
+    if (!detail::read_scalar_attribute(g, "time", H5T_NATIVE_DOUBLE, &meta.time) ||
+        !detail::read_scalar_attribute(g, "step", H5T_NATIVE_INT64, &meta.step))
+      throw OutputError("particle output: /steps/" + name + " of " + m.path + " has no time/step attribute");
+    if (!drop.empty() || meta.time > keep_until + tol) {
+      drop.push_back(name);
+      continue;
+    }
+    std::vector<FieldMeta> extra;
+    H5G_info_t ginfo;
+    H5Gget_info(g, &ginfo);
+    for (hsize_t d = 0; d < ginfo.nlinks; ++d) {
+      char dn[256];
+      H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, d, dn, sizeof dn, H5P_DEFAULT);
+      const detail::H5Id ds(H5Dopen2(g, dn, H5P_DEFAULT), H5Dclose);
+      const detail::H5Id sp(H5Dget_space(ds), H5Sclose);
+      hsize_t dims[2] = {0, 1};
+      const int nd = H5Sget_simple_extent_dims(sp, dims, nullptr);
+      const FieldMeta f{dn, nd == 2 ? static_cast<int>(dims[1]) : 1, std::string(dn) == "id"};
+      if (f.name == "id") meta.count = static_cast<std::int64_t>(dims[0]);
+      if (std::find(std::begin(kStandard), std::end(kStandard), f.name) == std::end(kStandard)) extra.push_back(f);
+    }
+    meta.fields = {{"id", 1, true}, {"position", 3, false}, {"velocity", 3, false}, {"displacement", 3, false},
+                   {"damage", 1, false}};
+    meta.fields.insert(meta.fields.end(), extra.begin(), extra.end());
+    m.outputs.push_back(std::move(meta));
+  }
+  for (const std::string& name : drop)
+    if (H5Ldelete(steps, name.c_str(), H5P_DEFAULT) < 0)
+      throw OutputError("particle output: cannot remove /steps/" + name + " from " + m.path);
+  if (H5Fflush(m.file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + m.path + " failed");
+  std::string err;
+  if (m.rank == 0) {
+    try {
+      m.write_xdmf();
+    } catch (const std::exception& e) {
+      err = e.what();
     }
   }
   agree(m.comm, err);

@@ -183,4 +183,167 @@ double DistributedModel::clot_surface_damage() const {
   return g[1] > 0.0 ? g[0] / g[1] : 0.0;
 }
 
+// ---- checkpoint ---------------------------------------------------------------------------------
+
+DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
+  const pd::Model& m = *model_;
+  const pd::Model::State st = m.state();
+  const bool drag = !st.drag_c.empty();
+  int any_drag = drag ? 1 : 0, all_drag = 0;
+  MPI_Allreduce(&any_drag, &all_drag, 1, MPI_INT, MPI_MAX, comm_);
+  // Pack the owned particles: gid, 12 (y v a b), [4 drag], nb, nb x (gid, mu), na, na x (anchor, mu^a).
+  const auto& off = m.bond_offsets();
+  const auto& nbr = m.bond_neighbours();
+  const auto& aoff = m.adhesive_offsets();
+  const auto& anbr = m.adhesive_neighbours();
+  std::vector<double> buf;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    if (!owned_[i]) continue;
+    buf.push_back(static_cast<double>(gid_[i]));
+    for (const std::vector<double>* f : {&st.y, &st.v, &st.a, &st.b})
+      buf.insert(buf.end(), f->begin() + 3 * i, f->begin() + 3 * i + 3);
+    if (all_drag) {
+      for (int k = 0; k < 3; ++k) buf.push_back(drag ? st.drag_u[3 * i + k] : 0.0);
+      buf.push_back(drag ? st.drag_c[i] : 0.0);
+    }
+    buf.push_back(static_cast<double>(off[i + 1] - off[i]));
+    for (std::size_t b = off[i]; b < off[i + 1]; ++b) {
+      buf.push_back(static_cast<double>(gid_[static_cast<std::size_t>(nbr[b])]));
+      buf.push_back(st.bond_factor[b]);
+    }
+    buf.push_back(static_cast<double>(aoff[i + 1] - aoff[i]));
+    for (std::size_t b = aoff[i]; b < aoff[i + 1]; ++b) {
+      buf.push_back(static_cast<double>(anbr[b]));
+      buf.push_back(st.adhesive_factor[b]);
+    }
+  }
+  int n = static_cast<int>(buf.size());
+  std::vector<int> counts(size_), displs(size_, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_);
+  std::vector<double> all;
+  if (rank_ == root) {
+    for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
+  }
+  MPI_Gatherv(buf.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, root, comm_);
+  GlobalState g;
+  if (rank_ != root) return g;
+  g.time = m.time();
+  const std::size_t N = nglobal_;
+  for (std::vector<double>* f : {&g.y, &g.v, &g.a, &g.b}) f->assign(3 * N, 0.0);
+  if (all_drag) {
+    g.drag_u.assign(3 * N, 0.0);
+    g.drag_c.assign(N, 0.0);
+  }
+  // First pass: where each particle's record starts; then CSR in global order.
+  std::vector<std::size_t> at(N, static_cast<std::size_t>(-1));
+  for (std::size_t p = 0; p < all.size();) {
+    const std::size_t gid = static_cast<std::size_t>(all[p]);
+    at[gid] = p;
+    p += 13 + (all_drag ? 4 : 0);
+    p += 1 + 2 * static_cast<std::size_t>(all[p]);
+    p += 1 + 2 * static_cast<std::size_t>(all[p]);
+  }
+  g.bond_offsets.assign(N + 1, 0);
+  g.adhesive_offsets.assign(N + 1, 0);
+  for (std::size_t gid = 0; gid < N; ++gid) {
+    if (at[gid] == static_cast<std::size_t>(-1)) throw std::logic_error("pd_mpi::gather_state: particle without owner");
+    std::size_t p = at[gid] + 1;
+    for (std::vector<double>* f : {&g.y, &g.v, &g.a, &g.b}) {
+      for (int k = 0; k < 3; ++k) (*f)[3 * gid + k] = all[p + k];
+      p += 3;
+    }
+    if (all_drag) {
+      for (int k = 0; k < 3; ++k) g.drag_u[3 * gid + k] = all[p + k];
+      g.drag_c[gid] = all[p + 3];
+      p += 4;
+    }
+    const std::size_t nb = static_cast<std::size_t>(all[p++]);
+    for (std::size_t b = 0; b < nb; ++b, p += 2) {
+      g.bond_neighbour.push_back(static_cast<std::int64_t>(all[p]));
+      g.bond_factor.push_back(all[p + 1]);
+    }
+    g.bond_offsets[gid + 1] = static_cast<std::int64_t>(g.bond_factor.size());
+    const std::size_t na = static_cast<std::size_t>(all[p++]);
+    for (std::size_t b = 0; b < na; ++b, p += 2) {
+      g.adhesive_anchor.push_back(static_cast<std::int64_t>(all[p]));
+      g.adhesive_factor.push_back(all[p + 1]);
+    }
+    g.adhesive_offsets[gid + 1] = static_cast<std::int64_t>(g.adhesive_factor.size());
+  }
+  return g;
+}
+
+void DistributedModel::restore_state(const GlobalState& g) {
+  pd::Model& m = *model_;
+  const std::size_t N = nglobal_;
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("pd_mpi::restore_state: " + what);
+  };
+  need(g.y.size() == 3 * N && g.v.size() == 3 * N && g.a.size() == 3 * N && g.b.size() == 3 * N,
+       "the checkpoint holds " + std::to_string(g.y.size() / 3) + " particles, this model " + std::to_string(N));
+  need(g.bond_offsets.size() == N + 1 && g.adhesive_offsets.size() == N + 1 &&
+           static_cast<std::size_t>(g.bond_offsets[N]) == g.bond_factor.size() &&
+           static_cast<std::size_t>(g.adhesive_offsets[N]) == g.adhesive_factor.size(),
+       "malformed bond tables");
+  const bool drag = !g.drag_c.empty();
+  pd::Model::State st = m.state();
+  const auto& off = m.bond_offsets();
+  const auto& nbr = m.bond_neighbours();
+  const auto& aoff = m.adhesive_offsets();
+  const auto& anbr = m.adhesive_neighbours();
+  st.time = g.time;
+  if (drag) {
+    st.drag_u.assign(3 * m.size(), 0.0);
+    st.drag_c.assign(m.size(), 0.0);
+  } else {
+    st.drag_u.clear();
+    st.drag_c.clear();
+  }
+  // Looks up the factor of the bond to `key` in the saved family [lo, hi), starting at the hint (the
+  // families are stored in the same CSR order, so the hint is almost always right).
+  auto find = [](const std::vector<std::int64_t>& keys, std::size_t lo, std::size_t hi, std::int64_t key,
+                 std::size_t& hint) -> std::size_t {
+    for (std::size_t k = 0, n = hi - lo; k < n; ++k) {
+      const std::size_t q = lo + (hint - lo + k) % n;
+      if (keys[q] == key) {
+        hint = q + 1 < hi ? q + 1 : lo;
+        return q;
+      }
+    }
+    return static_cast<std::size_t>(-1);
+  };
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const std::size_t gi = static_cast<std::size_t>(gid_[i]);
+    for (int k = 0; k < 3; ++k) {
+      st.y[3 * i + k] = g.y[3 * gi + k];
+      st.v[3 * i + k] = g.v[3 * gi + k];
+      st.a[3 * i + k] = g.a[3 * gi + k];
+      st.b[3 * i + k] = g.b[3 * gi + k];
+      if (drag) st.drag_u[3 * i + k] = g.drag_u[3 * gi + k];
+    }
+    if (drag) st.drag_c[i] = g.drag_c[gi];
+    const std::size_t lo = static_cast<std::size_t>(g.bond_offsets[gi]), hi = static_cast<std::size_t>(g.bond_offsets[gi + 1]);
+    std::size_t hint = lo;
+    for (std::size_t b = off[i]; b < off[i + 1]; ++b) {
+      const std::int64_t key = gid_[static_cast<std::size_t>(nbr[b])];
+      const std::size_t q = lo < hi ? find(g.bond_neighbour, lo, hi, key, hint) : static_cast<std::size_t>(-1);
+      need(q != static_cast<std::size_t>(-1), "particle " + std::to_string(gi) + " has a bond to " +
+                                                   std::to_string(key) + " that the checkpoint does not know "
+                                                   "(different particle set-up?)");
+      st.bond_factor[b] = g.bond_factor[q];
+    }
+    const std::size_t alo = static_cast<std::size_t>(g.adhesive_offsets[gi]), ahi = static_cast<std::size_t>(g.adhesive_offsets[gi + 1]);
+    std::size_t ahint = alo;
+    for (std::size_t b = aoff[i]; b < aoff[i + 1]; ++b) {
+      const std::size_t q = alo < ahi ? find(g.adhesive_anchor, alo, ahi, anbr[b], ahint) : static_cast<std::size_t>(-1);
+      need(q != static_cast<std::size_t>(-1), "particle " + std::to_string(gi) + " has an adhesive bond to anchor " +
+                                                   std::to_string(anbr[b]) + " that the checkpoint does not know "
+                                                   "(different walls?)");
+      st.adhesive_factor[b] = g.adhesive_factor[q];
+    }
+  }
+  m.restore(st);
+}
+
 }  // namespace tfsi::pd_mpi

@@ -145,12 +145,29 @@ class Model {
   double strain_energy() const;         // sum_P W(F_P) V_P (correspondence part)
   double stabilisation_energy() const;  // E_s of StabilisationForm::Consistent (0 when off)
 
+  // ---- checkpoint ---------------------------------------------------------------------------
+  // Everything that evolves in time (plus the held inputs b and drag), in this model's numbering and
+  // CSR order. restore() on a model built from the same reference configuration, options, materials,
+  // prescribed motions and anchors continues bit for bit like the model the state was taken from.
+  struct State {
+    double time = 0.0;
+    std::vector<double> y, v, a;           // 3N positions, velocities, accelerations
+    std::vector<double> b;                 // 3N held body force density
+    std::vector<double> drag_u, drag_c;    // held drag (empty: none)
+    std::vector<double> bond_factor;       // mu of (14)-(15), per CSR bond
+    std::vector<double> adhesive_factor;   // mu^a of (49), per adhesive bond
+  };
+  State state() const;
+  // Throws std::invalid_argument when the sizes do not match this model.
+  void restore(const State& s);
+
   // ---- bond data (CSR over particles) -------------------------------------------------------
   const std::vector<std::size_t>& bond_offsets() const { return off_; }
   const std::vector<std::int32_t>& bond_neighbours() const { return nbr_; }
   const std::vector<double>& bond_factor() const { return mu_; }   // mu of (14)-(15)
   const std::vector<double>& adhesive_factor() const { return a_mu_; }
   const std::vector<std::size_t>& adhesive_offsets() const { return a_off_; }
+  const std::vector<std::int32_t>& adhesive_neighbours() const { return a_nbr_; }  // anchor indices
   std::size_t num_bonds() const { return nbr_.size(); }
   std::size_t memory_bytes() const;
 

@@ -110,6 +110,8 @@ struct RunSection {
   std::string output_dir;                // absolute path (relative input resolved against the YAML's folder)
   std::optional<double> output_interval; // s; unset: the engine takes the OpenFOAM case's write interval
   ProgressMode progress = ProgressMode::Auto;
+  std::optional<double> checkpoint_interval;  // s; unset: every OpenFOAM write time; 0: no checkpoints
+  int checkpoint_keep = 2;
 };
 
 struct CouplingSection {

@@ -31,7 +31,7 @@
 
 namespace tfsi::coupling {
 
-constexpr int protocol_version = 3;
+constexpr int protocol_version = 4;
 constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
 constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 
@@ -39,7 +39,7 @@ constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
 constexpr int velocity_stride = 3;   // u_f(3)
 constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
-constexpr int header_size = 12;      // doubles at the head of every step message
+constexpr int header_size = 13;      // doubles at the head of every step message
 
 enum class Command : int { step = 1, stop = 2 };
 
@@ -81,6 +81,9 @@ struct StepHeader {
   // sum_i u_i . f_i V_i, eq. (A9).
   double fluid_force[3] = {0, 0, 0};
   double fluid_power = 0;
+  // fluid -> engine: 1 when OpenFOAM has just written this time (its fields on disk), so the engine's
+  // checkpoint of the same instant makes a restart point of the coupled job.
+  double write_time = 0;
   std::array<double, header_size> pack() const;
   static StepHeader unpack(const double* p);
 };

@@ -64,6 +64,14 @@ class ParticleWriter {
   // after this call leaves every output written so far readable.
   void write(double time, std::int64_t step, const ParticleView& local);
 
+  // Restart: continue the existing file instead of truncating it. Keeps the outputs whose time is at most
+  // keep_until (relative tolerance 1e-9), unlinks the later ones (written after the checkpoint by the
+  // interrupted run), rewrites the sidecar, and makes later write() calls append. A missing file is
+  // created on the first write() as usual. Collective; call before the first write().
+  void resume(double keep_until);
+  // Time of the last output in the file (after resume() or write()), or -infinity when there is none.
+  double last_output_time() const;
+
   // Closes the file (collective); later write() calls throw. Idempotent.
   void close();
 

@@ -41,6 +41,25 @@ class DistributedModel {
   int advance(double dt, const double* b_local = nullptr);
   void step(double dt);  // collective
 
+  // Checkpoint: the state of pd::Model::State in global numbering, independent of the number of ranks.
+  // Bond factors are stored per global particle (its owner's complete family, in CSR order) with the
+  // global id of each neighbour; adhesive factors with the anchor index (anchors are the same on every
+  // rank). drag_u/drag_c are empty when no drag is held.
+  struct GlobalState {
+    double time = 0.0;
+    std::vector<double> y, v, a, b, drag_u, drag_c;           // 3N, 3N, 3N, 3N, 3N, N
+    std::vector<std::int64_t> bond_offsets, bond_neighbour;   // N+1, B (global ids)
+    std::vector<double> bond_factor;                          // B
+    std::vector<std::int64_t> adhesive_offsets, adhesive_anchor;  // N+1, A
+    std::vector<double> adhesive_factor;                      // A
+  };
+  // Collective; the full state on rank `root`, an empty one elsewhere.
+  GlobalState gather_state(int root = 0) const;
+  // Collective; every rank passes the full state (e.g. each read from the same checkpoint file). The model
+  // must be set up as the one the state came from (any number of ranks). Throws std::invalid_argument
+  // naming what does not match.
+  void restore_state(const GlobalState& s);
+
   // Collective diagnostics.
   void gather_positions(std::vector<double>& y_global) const;  // 3N on every rank
   void gather_damage(std::vector<double>& d_global) const;     // N on every rank
