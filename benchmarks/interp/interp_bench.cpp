@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   name = name.substr(name.find_last_of('/') + 1);
   std::printf("%-8s N_CFD %zu  N_faces %zu  N_pMesh %d  nnz %lld  (mesh read %.2f s)\n", name.c_str(), cells.n,
               mesh.n_faces(), pm.size(), static_cast<long long>(w.nnz()), t_read);
+  std::printf("%-8s SIMD kernels for 3 components: %s\n", name.c_str(), simd_kernels() ? "AVX2+FMA" : "off");
   std::printf("%-8s t_pmesh %.3f s  t_w %.3f s  t_pmesh+t_w %.3f s\n", name.c_str(), t_pmesh, t_weights,
               t_pmesh + t_weights);
 
@@ -137,6 +138,15 @@ int main(int argc, char** argv) {
       std::printf("%-8s %-8s ncomp %d  t_f %.4f s (copy %.4f s, ratio %.2f)  t_b %.4f s (copy %.4f s, ratio %.2f)  [%.0f, %.0f MB]\n",
                   name.c_str(), label, ncomp, tf, cf, tf / cf, tb, cb, tb / cb, double(bytes_f) * 1e-6,
                   double(bytes_b) * 1e-6);
+      if (ncomp == 3 && simd_kernels()) {
+        // The same vector F and B with the portable loops (the SIMD kernel switched off), same run.
+        set_simd_kernels(false);
+        const Paired qf = paired(repeats, bytes_f, [&] { apply_F(ww, phi.data(), ncomp, psi.data()); });
+        const Paired qb = paired(repeats, bytes_b, [&] { apply_B(ww, psi.data(), ncomp, phi.data()); });
+        set_simd_kernels(true);
+        std::printf("%-8s %-8s ncomp 3  portable loops (no SIMD): t_f %.4f s (ratio %.2f)  t_b %.4f s (ratio %.2f)\n",
+                    name.c_str(), label, qf.op, qf.op / qf.copy, qb.op, qb.op / qb.copy);
+      }
       if (ncomp == 1) {
         scalar = Op{tf, cf, tb, cb, 0, 0};
         const bool as_built = ww.scalar_F_by_scatter;

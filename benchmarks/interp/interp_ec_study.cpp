@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -29,12 +30,14 @@ int main(int argc, char** argv) {
     if (std::string(c) == "any_overlap") popt.coverage = PMeshOptions::Coverage::any_overlap;
     if (std::string(c) == "volume_matched") popt.coverage = PMeshOptions::Coverage::volume_matched;
   }
+  // TFSI_INTERP_KEEP_CENTRE=1: also keep the voxel holding each cell centre (PMeshOptions::keep_centre_voxels)
+  if (const char* c = std::getenv("TFSI_INTERP_KEEP_CENTRE")) popt.keep_centre_voxels = c[0] == '1';
   WeightOptions wopt;  // TFSI_INTERP_WEIGHTS = bbox (default, (38)) | volume_scaled
   if (const char* c = std::getenv("TFSI_INTERP_WEIGHTS")) wopt.volume_scaled = std::string(c) == "volume_scaled";
-  std::printf("# coverage %s, weights %s\n", popt.coverage == PMeshOptions::Coverage::any_overlap      ? "any_overlap"
+  std::printf("# coverage %s%s, weights %s\n", popt.coverage == PMeshOptions::Coverage::any_overlap      ? "any_overlap"
               : popt.coverage == PMeshOptions::Coverage::volume_matched ? "volume_matched"
                                                                         : "fraction",
-              wopt.volume_scaled ? "volume_scaled" : "bbox (38)");
+              popt.keep_centre_voxels ? " + keep_centre_voxels" : "", wopt.volume_scaled ? "volume_scaled" : "bbox (38)");
   const auto mesh = tfsi::polymesh::read_polymesh(argv[1]);
   const auto geo = tfsi::polymesh::cell_geometry(mesh);
   const CellsView cells = geo.view();
@@ -111,6 +114,66 @@ int main(int argc, char** argv) {
     emean_i /= double(std::max<std::size_t>(cells.n - n_boundary, 1));
     std::nth_element(mag.begin(), mag.begin() + std::ptrdiff_t(0.99 * double(cells.n)), mag.end());
     const double p99 = mag[std::size_t(0.99 * double(cells.n))];
+    // (A6) split into its two terms (the algebra of A.1): e_i = E(C_i)/V(C_i) - t_i with
+    // t_i = (1/V(C_i)) sum_j w_ij E(P_j) / (V(P_j) + E(P_j)) = (1 + E(C_i)/V(C_i)) B(E(P)/(V(P)+E(P)))_i:
+    // the cell's own volume error (bounding box vs cell, or the part of the box outside the pMesh) and the
+    // voxels' volume errors averaged over the cell. "literal" is the paper's printed right-hand side,
+    // (E(C_i) - B(E(P_j), C_i)) / V(C_i) with the operator B of the extensive E(P_j).
+    std::vector<double> g(std::size_t(pm.size())), ev(std::size_t(pm.size())), bg(cells.n), bev(cells.n);
+    for (std::size_t j = 0; j < g.size(); ++j) {
+      ev[j] = w.voxel_overlap[j] - w.voxel_volume;
+      g[j] = w.voxel_overlap[j] > 0 ? ev[j] / w.voxel_overlap[j] : 0.0;
+    }
+    apply_B(w, g.data(), 1, bg.data());
+    apply_B(w, ev.data(), 1, bev.data());
+    std::vector<double> t1(cells.n), t2(cells.n);
+    double t1max = 0, t2max = 0, t2max_i = 0, resid = 0, litmax = 0;
+    for (std::size_t i = 0; i < cells.n; ++i) {
+      t1[i] = w.cell_overlap[i] / geo.volume[i] - 1.0;
+      t2[i] = (1.0 + t1[i]) * bg[i];
+      t1max = std::max(t1max, std::fabs(t1[i]));
+      t2max = std::max(t2max, std::fabs(t2[i]));
+      if (!boundary[i]) t2max_i = std::max(t2max_i, std::fabs(t2[i]));
+      resid = std::max(resid, std::fabs(e[i] - (t1[i] - t2[i])));
+      litmax = std::max(litmax, std::fabs(t1[i] - bev[i] / geo.volume[i]));
+    }
+    std::printf("#   A6 terms at ratio %.3f: max|E(C)/V(C)| %.4f, max|voxel term| %.4f (interior cells %.4f), "
+                "identity residual %.1e; max|paper's literal RHS| %.4f\n",
+                r, t1max, t2max, t2max_i, resid, litmax);
+    {  // lattice voxels left out of the pMesh, by depth (voxel layers from the lattice's outer faces; 0 =
+       // the outer layer; meaningful for a box-shaped domain such as the cube)
+      std::size_t by_depth[4] = {0, 0, 0, 0};
+      for (index_t k = 0; k < l.n[2]; ++k)
+        for (index_t j = 0; j < l.n[1]; ++j)
+          for (index_t i = 0; i < l.n[0]; ++i) {
+            if (pm.find(i, j, k) >= 0) continue;
+            const index_t d = std::min({i, j, k, l.n[0] - 1 - i, l.n[1] - 1 - j, l.n[2] - 1 - k});
+            ++by_depth[std::min<index_t>(d, 3)];
+          }
+      std::printf("#   lattice voxels not in the pMesh by depth 0 / 1 / 2 / >= 3 layers: %zu / %zu / %zu / %zu\n",
+                  by_depth[0], by_depth[1], by_depth[2], by_depth[3]);
+    }
+    if (const char* dump = std::getenv("TFSI_INTERP_A6_DUMP")) {  // per-cell values for plotting
+      char fn[512];
+      std::snprintf(fn, sizeof fn, "%s_r%.2f.bin", dump, r);
+      if (FILE* f = std::fopen(fn, "wb")) {
+        const std::int64_t n = std::int64_t(cells.n);
+        std::fwrite(&n, sizeof n, 1, f);
+        std::vector<double> col(cells.n);
+        for (int a = 0; a < 3; ++a) {
+          for (std::size_t i = 0; i < cells.n; ++i) col[i] = geo.centre[3 * i + std::size_t(a)];
+          std::fwrite(col.data(), sizeof(double), cells.n, f);
+        }
+        std::fwrite(e.data(), sizeof(double), cells.n, f);
+        std::fwrite(t1.data(), sizeof(double), cells.n, f);
+        std::fwrite(t2.data(), sizeof(double), cells.n, f);
+        for (std::size_t i = 0; i < cells.n; ++i) col[i] = boundary[i] ? 1.0 : 0.0;
+        std::fwrite(col.data(), sizeof(double), cells.n, f);
+        for (std::size_t i = 0; i < cells.n; ++i) col[i] = wall_distance(i);
+        std::fwrite(col.data(), sizeof(double), cells.n, f);
+        std::fclose(f);
+      }
+    }
     char where[64];
     std::snprintf(where, sizeof where, "%.3f %.3f %.3f%s", geo.centre[3 * arg], geo.centre[3 * arg + 1],
                   geo.centre[3 * arg + 2], boundary[arg] ? " b" : " i");

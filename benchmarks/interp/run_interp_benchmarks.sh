@@ -12,7 +12,9 @@
 #   mapFieldsPar -mapMethod cellVolumeWeight (exact intersections), each stopped after
 #   $MAPFIELDS_LIMIT seconds (default 300) and then reported as "did not finish".
 # --mapfields-only: Table 2 and the OpenFOAM mappers only (no conservation study, no curved walls).
-# --flow also solves the half-torus flow with simpleFoam (about 3 minutes) and transfers it.
+# --flow also solves the half-torus flow with pimpleFoam (the paper's solver; transient from rest to the
+#   steady state at t = 10 s, about 6 minutes on one core) and transfers it; FLOW_SOLVER=simpleFoam uses
+#   steady SIMPLE instead (about 3 minutes).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=build
@@ -78,10 +80,16 @@ done
 if (( studies )); then
 echo
 echo "# Conservation study (53)-(54), local error (A6): E_c over pMesh spacings"
+# (A6) per cell for docs/validation/interp_a6.png: dumps (about 36 MB per tet run) under $bin/a6, plotted
+# into $bin/interp_a6.png by plot_a6.py, then removed.
+mkdir -p "$bin/a6"
 for m in tet poly; do
   "$bin/tfsi_interp_ec_study" "$meshes/$m" 16 11.3 8 5.66 4 2.83 2 1.41 1 0.71 0.5
-  TFSI_INTERP_WEIGHTS=volume_scaled "$bin/tfsi_interp_ec_study" "$meshes/$m" 4 2 1 0.71
+  TFSI_INTERP_A6_DUMP="$bin/a6/${m}_bbox" "$bin/tfsi_interp_ec_study" "$meshes/$m" 8 4 2 1 0.5 | grep "A6 terms"
+  TFSI_INTERP_WEIGHTS=volume_scaled TFSI_INTERP_A6_DUMP="$bin/a6/${m}_vs" "$bin/tfsi_interp_ec_study" "$meshes/$m" 16 8 4 2 1 0.5
 done
+/usr/bin/python3 "$here/plot_a6.py" "$bin/a6" "$bin/interp_a6.png" && echo "# wrote $bin/interp_a6.png"
+rm -rf "$bin/a6"
 
 echo
 echo "# Curved walls: half torus of paper 3.1 (analytic velocity), and a sphere of radius 0.5"
@@ -95,9 +103,10 @@ fi
 
 if (( flow )); then
   echo
-  echo "# Half torus with a simpleFoam velocity field (halftorus_flow.sh)"
-  "$here/halftorus_flow.sh" "$meshes/halftorus" "$meshes/halftorus_flow" 300 > /dev/null
-  "$bin/tfsi_interp_torus_study" "$meshes/halftorus" 0.032 "$meshes/halftorus_flow/U_final" | grep -E "velocity|line"
+  solver=${FLOW_SOLVER:-pimpleFoam}
+  echo "# Half torus with a $solver velocity field (halftorus_flow.sh)"
+  "$here/halftorus_flow.sh" "$meshes/halftorus" "$meshes/halftorus_flow_$solver" 300 "$solver" > /dev/null
+  "$bin/tfsi_interp_torus_study" "$meshes/halftorus" 0.032 "$meshes/halftorus_flow_$solver/U_final" | grep -E "velocity|line"
 fi
 
 if (( mapfields )); then

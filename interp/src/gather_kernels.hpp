@@ -12,6 +12,13 @@
 
 namespace tfsi::interp::detail {
 
+/// SIMD form of csr_gather_fixed<3> (gather_simd.cpp, AVX2+FMA chosen at run time); false when the
+/// CPU lacks it or set_simd_kernels(false) / TFSI_INTERP_SIMD=0 selected the portable loops.
+bool csr_gather3_simd(const std::int64_t* ptr, const index_t* col, const double* w, index_t nrows, const double* in,
+                      double* out);
+bool simd_available();
+bool simd_active();
+
 // Four independent partial sums per component break the floating-point add dependency chain
 // (rows of a poly or tet mesh hold tens to hundreds of entries).
 template <int NC>
@@ -39,7 +46,9 @@ inline void csr_gather(const std::int64_t* ptr, const index_t* col, const double
                        int ncomp, double* out) {
   switch (ncomp) {
     case 1: return csr_gather_fixed<1>(ptr, col, w, nrows, in, out);
-    case 3: return csr_gather_fixed<3>(ptr, col, w, nrows, in, out);
+    case 3:
+      if (csr_gather3_simd(ptr, col, w, nrows, in, out)) return;
+      return csr_gather_fixed<3>(ptr, col, w, nrows, in, out);
     case 6: return csr_gather_fixed<6>(ptr, col, w, nrows, in, out);
     case 9: return csr_gather_fixed<9>(ptr, col, w, nrows, in, out);
     default: break;
@@ -116,8 +125,12 @@ inline void gather_permute(const index_t* perm, std::size_t n, const double* in,
     for (std::size_t k = 0; k < n; ++k) out[k] = in[perm[k]];
     return;
   }
-  for (std::size_t k = 0; k < n; ++k)
+  // The caller's numbering may be random (gmsh): prefetch the entries a few iterations ahead.
+  constexpr std::size_t ahead = 16;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k + ahead < n) __builtin_prefetch(in + std::size_t(perm[k + ahead]) * nc);
     for (std::size_t c = 0; c < nc; ++c) out[k * nc + c] = in[std::size_t(perm[k]) * nc + c];
+  }
 }
 
 /// out[perm[k]] = in[k] (ncomp components each).
@@ -127,8 +140,11 @@ inline void scatter_permute(const index_t* perm, std::size_t n, const double* in
     for (std::size_t k = 0; k < n; ++k) out[perm[k]] = in[k];
     return;
   }
-  for (std::size_t k = 0; k < n; ++k)
+  constexpr std::size_t ahead = 16;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k + ahead < n) __builtin_prefetch(out + std::size_t(perm[k + ahead]) * nc, 1);
     for (std::size_t c = 0; c < nc; ++c) out[std::size_t(perm[k]) * nc + c] = in[k * nc + c];
+  }
 }
 
 }  // namespace tfsi::interp::detail

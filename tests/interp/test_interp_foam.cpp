@@ -172,6 +172,125 @@ TEST_CASE("volume-scaled bounding-box weights: the round trip conserves exactly 
   for (std::size_t i = 0; i < b1.size(); ++i) REQUIRE(b2[i] == Approx(b1[i]).epsilon(1e-12).margin(1e-14));
 }
 
+TEST_CASE("local error (A6): its two terms; volume-scaled weights leave only the voxel term, largest at the boundary",
+          "[interp][foam]") {
+  // A.1: e_i = sum_j w^f_ji - 1 = E(C_i)/V(C_i) - t_i, t_i = (1/V(C_i)) sum_j w_ij E(P_j)/(V(P_j)+E(P_j))
+  //                                                   = (1 + E(C_i)/V(C_i)) B(E(P)/(V(P)+E(P)))_i.
+  // local_error_cells sums F's weights; the right-hand side uses B's and the volume sums: two paths.
+  // With (38) both terms are O(1) and nearly cancel (V(BB_i) is 3-30 V(C_i)); with volume_scaled the
+  // cell term vanishes wherever the bounding box lies in the pMesh and only the voxel term is left.
+  const std::string name = GENERATE("tet", "poly");
+  CAPTURE(name);
+  const Mesh m(name);
+  const CellsView cells = m.view();
+  const CellStats st = cell_stats(cells);
+  std::vector<char> boundary(cells.n, 0);  // bounding box on a face of the cube
+  for (std::size_t i = 0; i < cells.n; ++i)
+    for (std::size_t a = 0; a < 3; ++a)
+      boundary[i] |= cells.bbox_min[3 * i + a] <= st.lo[a] + 1e-9 || cells.bbox_max[3 * i + a] >= st.hi[a] - 1e-9;
+  struct Stats { double max = 0, max_bnd = 0, max_int = 0, mean_bnd = 0, mean_int = 0, max_cell_term = 0; };
+  auto a6 = [&](double ratio, bool scaled) {
+    const PMesh pm = build_pmesh(make_lattice(st.lo, st.hi, ratio * mean_cell_size(st)), cells);
+    WeightOptions o;
+    o.volume_scaled = scaled;
+    const MeshWeights w = build_weights(pm, cells, o);
+    const auto e = local_error_cells(w);
+    std::vector<double> g(std::size_t(pm.size())), bg(cells.n);
+    for (std::size_t j = 0; j < g.size(); ++j) g[j] = (w.voxel_overlap[j] - w.voxel_volume) / w.voxel_overlap[j];
+    apply_B(w, g.data(), 1, bg.data());
+    Stats s;
+    std::size_t nb = 0;
+    for (std::size_t i = 0; i < cells.n; ++i) {
+      const double t1 = w.cell_overlap[i] / cells.volume[i] - 1.0, t2 = (1.0 + t1) * bg[i];
+      REQUIRE(e[i] == Approx(t1 - t2).margin(1e-12));
+      s.max_cell_term = std::max(s.max_cell_term, std::fabs(t1));
+      // With volume_scaled, E(C_i) is minus the part of V(C_i) whose bounding box lies outside the pMesh:
+      // zero for every cell whose box lies in active voxels only.
+      if (scaled) {
+        const Lattice& l = pm.lattice;
+        index_t lo[3], hi[3];
+        for (std::size_t a = 0; a < 3; ++a) {
+          const double u0 = (cells.bbox_min[3 * i + a] - l.origin[a]) / l.h[a], u1 = (cells.bbox_max[3 * i + a] - l.origin[a]) / l.h[a];
+          lo[a] = std::max<index_t>(0, index_t(std::floor(u0 + 1e-9)));
+          hi[a] = std::min<index_t>(l.n[a], index_t(std::ceil(u1 - 1e-9)));
+        }
+        bool inside = true;
+        for (index_t k = lo[2]; k < hi[2] && inside; ++k)
+          for (index_t jj = lo[1]; jj < hi[1] && inside; ++jj)
+            for (index_t ii = lo[0]; ii < hi[0] && inside; ++ii) inside = pm.find(ii, jj, k) >= 0;
+        if (inside) REQUIRE(std::fabs(t1) < 1e-12);
+        else REQUIRE(t1 < -1e-14);
+      }
+      const double a = std::fabs(e[i]);
+      s.max = std::max(s.max, a);
+      (boundary[i] ? s.max_bnd : s.max_int) = std::max(boundary[i] ? s.max_bnd : s.max_int, a);
+      (boundary[i] ? s.mean_bnd : s.mean_int) += a;
+      nb += boundary[i] ? 1 : 0;
+    }
+    s.mean_bnd /= double(nb);
+    s.mean_int /= double(cells.n - nb);
+    std::printf("interp_foam A6 %-5s %-13s ratio %.1f: max %.4f (boundary %.4f, interior %.4f), mean boundary %.4f, "
+                "interior %.4f, max|E(C)/V(C)| %.4f\n", name.c_str(), scaled ? "volume_scaled" : "(38)", ratio, s.max,
+                s.max_bnd, s.max_int, s.mean_bnd, s.mean_int, s.max_cell_term);
+    return s;
+  };
+  const Stats plain1 = a6(1.0, false), scaled1 = a6(1.0, true), scaled2 = a6(2.0, true), scaled4 = a6(4.0, true);
+  // (38): the cell term is the bounding-box excess, O(1); the interior is as bad as the boundary.
+  CHECK(plain1.max_cell_term > 1.0);
+  CHECK(plain1.max_int > plain1.max_bnd);
+  // volume_scaled at dx_pMesh = dx_CFD (pMesh = the cube): no cell term at all; the largest error and the
+  // larger mean sit at the boundary cells (the paper's observation), below half the (38) maximum.
+  CHECK(scaled1.max_cell_term < 1e-12);
+  CHECK(scaled1.max_bnd > scaled1.max_int);
+  CHECK(scaled1.mean_bnd > scaled1.mean_int);
+  CHECK(scaled1.max < 0.5 * plain1.max);
+  // The voxel term averages out over coarser voxels: max |A6| falls as dx_pMesh grows.
+  CHECK(scaled2.max < scaled1.max);
+  CHECK(scaled4.max < 0.5 * scaled2.max);
+  // Finer voxels on the polyhedral dual: the fraction rule drops voxels where phi < 1/2 (section 2), the
+  // boxes of the cells there stick out of the pMesh and the cell term appears (only there, checked above).
+  if (name == "poly") CHECK(a6(0.5, true).max_cell_term > 1e-3);
+}
+
+TEST_CASE("vector F, B and F' with the SIMD kernel equal the portable loops", "[interp][foam]") {
+  const std::string name = GENERATE("tet", "poly");
+  CAPTURE(name);
+  const Mesh m(name);
+  const CellsView cells = m.view();
+  const CellStats st = cell_stats(cells);
+  const PMesh pm = build_pmesh(make_lattice(st.lo, st.hi, mean_cell_size(st)), cells);
+  const MeshWeights w = build_weights(pm, cells);
+  const std::size_t nv = std::size_t(pm.size());
+  std::vector<double> u(3 * cells.n);
+  for (std::size_t i = 0; i < cells.n; ++i)
+    for (std::size_t a = 0; a < 3; ++a) u[3 * i + a] = std::sin(3.0 * m.geo.centre[3 * i + a] + double(a));
+  std::vector<double> xp;  // particles at every 7th cell centre
+  for (std::size_t i = 0; i < cells.n; i += 7)
+    for (std::size_t a = 0; a < 3; ++a) xp.push_back(m.geo.centre[3 * i + a]);
+  const ParticleStencil ps = build_particle_stencil(pm, xp.data(), xp.size() / 3);
+  const bool had = simd_kernels();
+  const bool available = set_simd_kernels(true);  // true where the CPU has AVX2+FMA (overrides TFSI_INTERP_SIMD)
+  std::printf("interp_foam %s: SIMD kernels %s\n", name.c_str(), available ? "available (AVX2+FMA)" : "not available");
+  std::vector<double> f[2], b[2], fp[2];
+  for (int k = 0; k < 2; ++k) {
+    set_simd_kernels(k == 1);
+    f[k].resize(3 * nv);
+    b[k].resize(3 * cells.n);
+    fp[k].resize(xp.size());
+    apply_F(w, u.data(), 3, f[k].data());
+    apply_B(w, f[k].data(), 3, b[k].data());
+    apply_Fp(ps, f[k].data(), 3, fp[k].data());
+  }
+  set_simd_kernels(had);
+  if (!available) return;  // portable loops only on this CPU: nothing to compare
+  for (std::size_t j = 0; j < f[0].size(); ++j) REQUIRE(f[1][j] == Approx(f[0][j]).margin(1e-14));
+  for (std::size_t i = 0; i < b[0].size(); ++i) REQUIRE(b[1][i] == Approx(b[0][i]).margin(1e-14));
+  for (std::size_t i = 0; i < fp[0].size(); ++i) REQUIRE(fp[1][i] == Approx(fp[0][i]).margin(1e-14));
+  double diff = 0.0;  // the kernels differ (fused multiply-adds), so the comparison is not of one path with itself
+  for (std::size_t j = 0; j < f[0].size(); ++j) diff = std::max(diff, std::fabs(f[1][j] - f[0][j]));
+  std::printf("interp_foam %s: max |F_simd - F_portable| = %.2e\n", name.c_str(), diff);
+}
+
 TEST_CASE("half torus (paper 3.1): boundary-adhering pMesh volume and transfer along Fig. 5's lines", "[interp][foam]") {
   // The paper's configuration: 153,600 hexahedra (O-grid cross-section extruded over 180 degrees), pMesh
   // spacing 0.032 m (about 900,000 voxels). Paper: V_pMesh 29.4656 vs V_CFD 29.4477 m^3 (+0.06 %),

@@ -76,6 +76,14 @@ void apply_F(const MeshWeights& w, const double* phi_cells, int ncomp, double* o
 /// B (37): out[i*ncomp + c] = sum_j psi[j*ncomp + c] w_ij / sum_j w_ij, for all cells i.
 void apply_B(const MeshWeights& w, const double* psi_voxels, int ncomp, double* out_cells);
 
+/// Vector fields (3 components) in apply_F, apply_B and apply_Fp use an AVX2+FMA kernel chosen at run time
+/// where the CPU has it (the library itself is built for baseline x86-64); the result differs from the
+/// portable loop by round-off only (fused multiply-adds). simd_kernels() tells whether it is in use;
+/// set_simd_kernels(false) (or the environment variable TFSI_INTERP_SIMD=0 at the first call) selects the
+/// portable loops, set_simd_kernels(true) the SIMD kernel again where available; it returns simd_kernels().
+bool simd_kernels();
+bool set_simd_kernels(bool on);
+
 /// F (36) on the listed voxels only (e.g. those under particles, ParticleStencil::touched); the
 /// other entries of out_voxels are left as they are.
 void apply_F_rows(const MeshWeights& w, const index_t* voxels, std::size_t n, const double* phi_cells, int ncomp,
