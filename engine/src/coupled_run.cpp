@@ -97,6 +97,7 @@ class EngineRun {
       refresh_solid();
       track_detachment(t + dt);
       check_finite(step + 1, t + dt);
+      check_kinetic_energy(step + 1, t + dt);
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
       send_solid(regroup_here);
       ++step;
@@ -247,6 +248,10 @@ class EngineRun {
     counts[2] = static_cast<long>(m.num_adhesive_bonds());
     MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
     has_walls_ = global[1] > 0;
+    double mass = 0.0;
+    for (std::size_t i = 0; i < m.size(); ++i)
+      if (pd_->owned()[i]) mass += m.material(i).rho * m.volumes()[i];
+    MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
     detach_time_.assign(m.size(), -1.0);
     if (rank_ == 0 && (global[0] > 0 || !anchors.empty()))
       std::printf("[tfsi engine] deformable: %ld clamped particles, %ld wall particles (adhesive bonds on rank 0: "
@@ -329,6 +334,36 @@ class EngineRun {
           cpl::abort_job(side, buf, 6);
         }
     }
+  }
+
+  // Run-time guard: the kinetic energy of the deformable bodies above pd.max_kinetic_energy, or grown by more
+  // than pd.kinetic_energy_growth within the last ke_window fluid steps (from at least the floor
+  // 0.5 M (1e-3 pd.max_speed)^2): an unstable coupling or sub-cycling, caught while the state is still finite.
+  static constexpr std::size_t ke_window = 10;
+  void check_kinetic_energy(long step, double t) {
+    if (!pd_) return;
+    const double ke = pd_->kinetic_energy();  // collective: the same on every rank
+    const double floor = 0.5 * pd_mass_ * std::pow(1e-3 * cfg_.pd.max_speed, 2);
+    if (ke_history_.size() == ke_window) ke_history_.erase(ke_history_.begin());
+    const double oldest = ke_history_.empty() ? floor : std::max(ke_history_.front(), floor);
+    ke_history_.push_back(ke);
+    char buf[512] = "";
+    bool bad = false;
+    if (cfg_.pd.max_kinetic_energy && ke > *cfg_.pd.max_kinetic_energy) {
+      bad = true;
+      std::snprintf(buf, sizeof buf,
+                    "kinetic energy of the deformable bodies %.4g J > pd.max_kinetic_energy = %g J at step %ld, "
+                    "t = %.9g s; a last output was written",
+                    ke, *cfg_.pd.max_kinetic_energy, step, t);
+    } else if (std::isfinite(ke) && ke > cfg_.pd.kinetic_energy_growth * oldest) {
+      bad = true;
+      std::snprintf(buf, sizeof buf,
+                    "kinetic energy of the deformable bodies grew from %.4g J to %.4g J within %zu fluid steps "
+                    "(> pd.kinetic_energy_growth = %g) at step %ld, t = %.9g s: the coupling or the PD sub-cycling "
+                    "is unstable (docs/stability.md); a last output was written",
+                    oldest, ke, ke_history_.size() - 1, cfg_.pd.kinetic_energy_growth, step, t);
+    }
+    fail_collectively(bad, buf, t, step, 6);
   }
 
   static pd::MaterialParams material_of(const config::MaterialSpec& s) {
@@ -569,6 +604,7 @@ class EngineRun {
     c.real["rigid"] = rigid_all;
     c.real["reaction"] = reaction_all;
     c.real["boxes"] = boxes_all;
+    c.real["ke_history"] = ke_history_;
     c.real["engine"] = {clot_detach_time_, clot_dg_, max_damage_, next_output_, last_output_time_,
                         static_cast<double>(regroups_), next_checkpoint_, static_cast<double>(last_subcycles_)};
     c.integer["layout"] = {static_cast<std::int64_t>(n_particles_global_), size_,
@@ -672,6 +708,7 @@ class EngineRun {
     regroups_ = static_cast<int>(e.at(5));
     next_checkpoint_ = e.at(6);
     last_subcycles_ = static_cast<int>(e.at(7));
+    ke_history_ = c.real["ke_history"];
     // The active boxes this rank announced (same number of engine ranks only; otherwise they are rebuilt
     // around the particles, which exchanges the same cells near the bodies).
     restored_boxes_.clear();
@@ -996,6 +1033,8 @@ class EngineRun {
   std::unique_ptr<output::ParticleWriter> writer_;
   std::ofstream csv_;                 // rank 0: <name>_coupling.csv
   bool restart_ = false;
+  double pd_mass_ = 0;                // total mass of the deformable bodies
+  std::vector<double> ke_history_;    // their kinetic energy over the last fluid steps (guard)
   double next_checkpoint_ = -1;       // next checkpoint time (-1: not yet set)
   std::vector<Box> restored_boxes_;   // restart: this rank's active boxes at the checkpoint
 };

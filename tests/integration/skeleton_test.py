@@ -271,7 +271,8 @@ def scenario_restart(tfsi, work, solid_force="slip"):
 
 def scenario_guards(tfsi, work):
     """Run-time guards end the job with the reason, non-zero on both programs, and leave a readable last
-    output: a deformable body that pokes out of the fluid mesh, and a PD sub-step count above pd.max_substeps."""
+    output: a deformable body that pokes out of the fluid mesh, a PD sub-step count above pd.max_substeps, the
+    kinetic energy above pd.max_kinetic_energy, and the growth of an unstable coupling (pd.kinetic_energy_growth)."""
     import yaml
     base = yaml.safe_load(open(os.path.join(REPO, "configs", "skeleton", "deformable.yaml")))
     cases = {
@@ -279,7 +280,16 @@ def scenario_guards(tfsi, work):
                                                                  "max": [1.05, 0.6, 0.025]})]},
                     "has left the fluid domain"),
         "substeps": ({"pd": dict(base.get("pd", {}), max_substeps=1)}, "pd.max_substeps = 1"),
+        "kinetic_energy": ({"pd": dict(base.get("pd", {}), max_kinetic_energy=1e-30)}, "pd.max_kinetic_energy"),
+        # The unstable coupling of docs/stability.md (reaction force with gMax 0.99: the interior pressure mode
+        # grows about 1.6x per step): the growth guard stops it while the state is still finite.
+        "kinetic_energy_growth": ({"coupling": dict(base["coupling"], solid_force="reaction")},
+                                  "pd.kinetic_energy_growth"),
     }
+    unstable_case = skeleton_case_copy(os.path.join(work, "case_gmax099"), {})
+    fv = os.path.join(unstable_case, "constant", "fvOptions")
+    text = open(fv).read()
+    open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.99;"))
     for name, (change, reason) in cases.items():
         cfg = dict(base, **change)
         cfg["run"] = dict(base["run"], name=name)
@@ -287,7 +297,7 @@ def scenario_guards(tfsi, work):
         os.makedirs(work, exist_ok=True)
         yaml.safe_dump(cfg, open(path, "w"))
         out = os.path.join(work, name)
-        p, wall = launch(tfsi, out, 1, 1, config=path)
+        p, wall = launch(tfsi, out, 1, 1, config=path, case=unstable_case if name == "kinetic_energy_growth" else CASE)
         log = open(os.path.join(out, "log.tfsi")).read()
         print(f"guard {name}: status {p.returncode}, {wall:.1f} s")
         check(p.returncode != 0, f"guard {name}: non-zero status ({p.returncode})")

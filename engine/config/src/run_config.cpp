@@ -187,6 +187,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.damping = r["pd"]["damping"].as<double>();
   c.pd.courant = r["pd"]["courant"].as<double>();
   c.pd.max_speed = r["pd"]["max_speed"].as<double>();
+  c.pd.kinetic_energy_growth = r["pd"]["kinetic_energy_growth"].as<double>();
+  if (r["pd"]["max_kinetic_energy"]) c.pd.max_kinetic_energy = r["pd"]["max_kinetic_energy"].as<double>();
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
   c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
@@ -365,6 +367,8 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "damping", c.pd.damping);
   emit_num(e, "courant", c.pd.courant);
   emit_num(e, "max_speed", c.pd.max_speed);
+  emit_num(e, "kinetic_energy_growth", c.pd.kinetic_energy_growth);
+  if (c.pd.max_kinetic_energy) emit_num(e, "max_kinetic_energy", *c.pd.max_kinetic_energy);
   emit_num(e, "collision_radius", c.pd.collision_radius);
   emit_num(e, "stability", c.pd.stability);
   e << YAML::Key << "max_substeps" << YAML::Value << c.pd.max_substeps;

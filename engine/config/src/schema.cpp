@@ -61,6 +61,8 @@ std::vector<Entry> declare() {
   add(key("", "pd", VT::Map).def("{}").doc_("Peridynamics solver options (deformable bodies only)."));
   add(key("pd", "damping", VT::Number).def("0").ge(0).in("1/s").doc_("Damping theta of the damped velocity Verlet (19)-(22): gamma = theta dt / 2."));
   add(key("pd", "courant", VT::Number).def("0.01").gt(0).le(1).doc_("Limit of the particle Courant number max|v| dt / d_p for the PD sub-cycles."));
+  add(key("pd", "kinetic_energy_growth", VT::Number).def("1000").gt(1).doc_("Run-time guard: the run ends when the kinetic energy of the deformable bodies grows by more than this factor within 10 fluid steps (counted from at least 0.5 M (1e-3 pd.max_speed)^2, M their mass): the signature of an unstable coupling or sub-cycling, caught before the speed guard."));
+  add(key("pd", "max_kinetic_energy", VT::Number).optional("no bound").gt(0).in("J").doc_("Run-time guard: the run ends when the kinetic energy of the deformable bodies exceeds this."));
   add(key("pd", "max_speed", VT::Number).def("100").gt(0).in("m/s").doc_("Run-time guard: a particle faster than this ends the run with a message naming it (an unstable coupling or sub-cycling)."));
   add(key("", "diagnostics", VT::Map).def("{}").doc_("Force diagnostics written every step (forces, power, Cd and Cl of eq. 43)."));
   add(key("", "bodies", VT::MapList).required().at_least(1).doc_("The immersed bodies (non-empty list)."));

@@ -154,6 +154,8 @@ struct PdSection {
   double damping = 0;    // theta of (19)-(22), 1/s
   double courant = 0.01; // particle Courant limit of the sub-cycles
   double max_speed = 100; // run-time guard, m/s
+  double kinetic_energy_growth = 1000;          // run-time guard: KE factor within 10 fluid steps
+  std::optional<double> max_kinetic_energy;     // run-time guard, J
   double collision_radius = 0.55;  // r_c / d_p of (50)
   double stability = 0.25;         // safety factor of the elastic sub-step limit
   int max_substeps = 100000;       // run-time guard on the sub-steps per fluid step
