@@ -32,12 +32,16 @@ int main(int argc, char** argv) {
   }
   // TFSI_INTERP_KEEP_CENTRE=1: also keep the voxel holding each cell centre (PMeshOptions::keep_centre_voxels)
   if (const char* c = std::getenv("TFSI_INTERP_KEEP_CENTRE")) popt.keep_centre_voxels = c[0] == '1';
+  // TFSI_INTERP_FILL=0: the fraction rule alone, without filling enclosed voxels (PMeshOptions::fill_enclosed)
+  if (const char* c = std::getenv("TFSI_INTERP_FILL")) popt.fill_enclosed = c[0] != '0';
   WeightOptions wopt;  // TFSI_INTERP_WEIGHTS = bbox (default, (38)) | volume_scaled
   if (const char* c = std::getenv("TFSI_INTERP_WEIGHTS")) wopt.volume_scaled = std::string(c) == "volume_scaled";
-  std::printf("# coverage %s%s, weights %s\n", popt.coverage == PMeshOptions::Coverage::any_overlap      ? "any_overlap"
+  std::printf("# coverage %s%s%s, weights %s\n", popt.coverage == PMeshOptions::Coverage::any_overlap      ? "any_overlap"
               : popt.coverage == PMeshOptions::Coverage::volume_matched ? "volume_matched"
                                                                         : "fraction",
-              popt.keep_centre_voxels ? " + keep_centre_voxels" : "", wopt.volume_scaled ? "volume_scaled" : "bbox (38)");
+              popt.keep_centre_voxels ? " + keep_centre_voxels" : "",
+              popt.coverage == PMeshOptions::Coverage::fraction && popt.fill_enclosed ? " + fill_enclosed" : "",
+              wopt.volume_scaled ? "volume_scaled" : "bbox (38)");
   const auto mesh = tfsi::polymesh::read_polymesh(argv[1]);
   const auto geo = tfsi::polymesh::cell_geometry(mesh);
   const CellsView cells = geo.view();

@@ -13,9 +13,8 @@ namespace {
 
 // Window of lattice indices spanned by the cells' bounding boxes, clamped to the lattice and to the
 // owned box of the options.
-void cell_window(const Lattice& l, const CellsView& cells, const PMeshOptions& o, std::array<index_t, 3>& lo,
+void cell_window(const Lattice& l, const CellStats& s, const PMeshOptions& o, std::array<index_t, 3>& lo,
                  std::array<index_t, 3>& n) {
-  const CellStats s = cell_stats(cells);
   for (int a = 0; a < 3; ++a) {
     double i0 = std::floor((s.lo[a] - l.origin[a]) / l.h[a]);
     double i1 = std::ceil((s.hi[a] - l.origin[a]) / l.h[a]);
@@ -29,13 +28,60 @@ void cell_window(const Lattice& l, const CellsView& cells, const PMeshOptions& o
   }
 }
 
+// keep[w]: 1 = in the pMesh, 0 = dropped. Sets keep[w] = 1 for every dropped voxel that is not connected
+// (26 neighbours) through dropped voxels to a certain-exterior voxel: phi = 0 (no bounding box overlaps it)
+// or reaching beyond the cells' bounds [s.lo, s.hi] (partly outside every cell). The exterior is marked 2
+// during the flood and reset to 0 afterwards.
+void fill_enclosed_voxels(const Lattice& l, const CellStats& s, const PMesh& p, const std::vector<double>& phi,
+                          std::vector<char>& keep) {
+  const std::size_t nx = std::size_t(p.window_n[0]), ny = std::size_t(p.window_n[1]), nz = std::size_t(p.window_n[2]);
+  const std::size_t nw = keep.size();
+  bool any_dropped = false;  // nothing to do when no voxel with phi > 0 was dropped (hexahedra, tets)
+  for (std::size_t w = 0; w < nw && !any_dropped; ++w) any_dropped = !keep[w] && phi[w] > 0.0;
+  if (!any_dropped) return;
+  // Per axis: does window layer i reach beyond the cells' bounds (1e-9 h: a fitted lattice ends on them)?
+  std::array<std::vector<char>, 3> beyond;
+  for (int a = 0; a < 3; ++a) {
+    beyond[a].resize(std::size_t(p.window_n[a]));
+    const double tol = 1e-9 * l.h[a];
+    for (index_t i = 0; i < p.window_n[a]; ++i) {
+      const double x0 = l.origin[a] + double(p.window_lo[a] + i) * l.h[a], x1 = x0 + l.h[a];
+      beyond[a][std::size_t(i)] = x0 < s.lo[a] - tol || x1 > s.hi[a] + tol;
+    }
+  }
+  std::vector<std::size_t> stack;
+  for (std::size_t k = 0; k < nz; ++k)
+    for (std::size_t j = 0; j < ny; ++j)
+      for (std::size_t i = 0; i < nx; ++i) {
+        const std::size_t w = i + nx * (j + ny * k);
+        if (keep[w] || !(phi[w] == 0.0 || beyond[0][i] || beyond[1][j] || beyond[2][k])) continue;
+        keep[w] = 2;
+        stack.push_back(w);
+      }
+  while (!stack.empty()) {
+    const std::size_t w = stack.back();
+    stack.pop_back();
+    const std::size_t i = w % nx, j = (w / nx) % ny, k = w / (nx * ny);
+    const std::size_t i0 = i ? i - 1 : 0, i1 = std::min(i + 1, nx - 1), j0 = j ? j - 1 : 0,
+                      j1 = std::min(j + 1, ny - 1), k0 = k ? k - 1 : 0, k1 = std::min(k + 1, nz - 1);
+    for (std::size_t c = k0; c <= k1; ++c)
+      for (std::size_t b = j0; b <= j1; ++b)
+        for (std::size_t a = i0; a <= i1; ++a) {
+          const std::size_t u = a + nx * (b + ny * c);
+          if (keep[u] == 0) keep[u] = 2, stack.push_back(u);
+        }
+  }
+  for (std::size_t w = 0; w < nw; ++w) keep[w] = keep[w] == 2 ? 0 : 1;  // enclosed dropped voxels join
+}
+
 }  // namespace
 
 PMesh build_pmesh(const Lattice& lattice, const CellsView& cells, const PMeshOptions& options) {
   PMesh p;
   p.lattice = lattice;
   if (cells.n == 0) return p;
-  cell_window(lattice, cells, options, p.window_lo, p.window_n);
+  const CellStats stats = cell_stats(cells);
+  cell_window(lattice, stats, options, p.window_lo, p.window_n);
   const std::size_t nx = std::size_t(p.window_n[0]), ny = std::size_t(p.window_n[1]), nz = std::size_t(p.window_n[2]);
   const std::size_t nw = nx * ny * nz;
   if (nw == 0) return p;
@@ -100,6 +146,9 @@ PMesh build_pmesh(const Lattice& lattice, const CellsView& cells, const PMeshOpt
       if (inside) keep[std::size_t(ijk[0]) + nx * (std::size_t(ijk[1]) + ny * std::size_t(ijk[2]))] = 1;
     }
   }
+
+  if (options.fill_enclosed && options.coverage == PMeshOptions::Coverage::fraction)
+    fill_enclosed_voxels(lattice, stats, p, phi, keep);
 
   // Window order (i fastest) is ascending global id because the window is a sub-box of the lattice.
   p.window_to_local.assign(nw, -1);

@@ -206,3 +206,50 @@ TEST_CASE("results do not depend on the cell numbering; spatial_order is a permu
   apply_B(wb, fa.data(), 1, bb.data());
   for (std::size_t k = 0; k < n; ++k) REQUIRE(bb[k] == Approx(ba[perm[k]]).epsilon(1e-14));
 }
+
+TEST_CASE("fill_enclosed: voxels with phi < 1/2 enclosed by the pMesh are kept, a real cavity is not", "[interp]") {
+  // A 10^3 grid of the cube whose central cell claims only a fifth of its box (phi = 0.2 there, as where the
+  // bounding boxes of a polyhedral mesh are sparse, section 2): the fraction rule alone drops the enclosed
+  // voxels, the default keeps them.
+  auto cells = cartesian({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {10, 10, 10});
+  std::size_t centre = 0;
+  for (std::size_t i = 0; i < cells.volume.size(); ++i)
+    if (std::fabs(cells.centre[3 * i] - 0.05) < 1e-9 && std::fabs(cells.centre[3 * i + 1] - 0.05) < 1e-9 &&
+        std::fabs(cells.centre[3 * i + 2] - 0.05) < 1e-9)
+      centre = i;
+  cells.volume[centre] *= 0.2;
+  const Lattice l = make_lattice(cells.view(), 0.05);  // 20^3: the central cell holds 2^3 voxels
+  PMeshOptions nofill;
+  nofill.fill_enclosed = false;
+  const PMesh raw = build_pmesh(l, cells.view(), nofill), pm = build_pmesh(l, cells.view());
+  CHECK(raw.size() == 20 * 20 * 20 - 8);
+  CHECK(pm.size() == 20 * 20 * 20);
+  CHECK(pm.fraction[std::size_t(pm.find(11, 11, 11))] == Approx(0.2).epsilon(1e-12));
+  const MeshWeights w = build_weights(pm, cells.view());
+  CHECK(w.uncovered_cells() == 0);
+  for (index_t v = 0; v < pm.size(); ++v) REQUIRE(w.voxel_overlap[std::size_t(v)] > 0.0);
+
+  // A cavity in the cells (no cell in [-0.2, 0.2]^3) on a lattice whose voxels straddle its walls: the
+  // voxels less than half fluid at the cavity's walls connect to its empty inside (phi = 0), which is
+  // exterior, so filling changes nothing; likewise the partial voxels beyond the cube's faces.
+  testing::Cells hollow;
+  const auto grid = cartesian({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {10, 10, 10});
+  for (std::size_t i = 0; i < grid.volume.size(); ++i) {
+    bool in_cavity = true;
+    for (int a = 0; a < 3; ++a) in_cavity = in_cavity && std::fabs(grid.centre[3 * i + a]) < 0.2;
+    if (!in_cavity)
+      hollow.add({grid.bmin[3 * i], grid.bmin[3 * i + 1], grid.bmin[3 * i + 2]},
+                 {grid.bmax[3 * i], grid.bmax[3 * i + 1], grid.bmax[3 * i + 2]});
+  }
+  Lattice s = make_lattice(hollow.view(), 0.037, false);
+  for (int a = 0; a < 3; ++a) s.origin[a] -= 0.013;
+  s.n = {29, 29, 29};
+  const PMesh a = build_pmesh(s, hollow.view(), nofill), b = build_pmesh(s, hollow.view());
+  REQUIRE(a.size() == b.size());
+  CHECK(a.voxel_id == b.voxel_id);
+  for (index_t v = 0; v < b.size(); ++v) {
+    const auto c = b.centre(v);
+    REQUIRE(!(std::fabs(c[0]) < 0.2 - 0.5 * s.h[0] && std::fabs(c[1]) < 0.2 - 0.5 * s.h[1] &&
+              std::fabs(c[2]) < 0.2 - 0.5 * s.h[2]));
+  }
+}

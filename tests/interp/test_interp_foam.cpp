@@ -39,6 +39,7 @@ std::vector<double> lambda_field(const tfsi::polymesh::CellGeometry& g) {
 struct RoundTrip {
   double ec_percent = 0.0;  // (53)
   double max_local = 0.0;   // max |A6|
+  double l1_percent = 0.0;  // sum_i |B(F(Lambda))_i - Lambda_i| V_i / sum_i Lambda_i V_i (no cancellation)
   PMesh pmesh;
   MeshWeights w;
   std::vector<double> back;
@@ -59,8 +60,10 @@ RoundTrip round_trip(const Mesh& m, double ratio, const WeightOptions& wopt = {}
   for (std::size_t i = 0; i < cells.n; ++i) {
     a += r.back[i] * cells.volume[i];
     b += lambda[i] * cells.volume[i];
+    r.l1_percent += std::fabs(r.back[i] - lambda[i]) * cells.volume[i];
   }
   r.ec_percent = (1.0 - a / b) * 100.0;
+  r.l1_percent *= 100.0 / b;
   for (double e : local_error_cells(r.w)) r.max_local = std::max(r.max_local, std::fabs(e));
   return r;
 }
@@ -119,15 +122,22 @@ TEST_CASE("tetrahedral and polyhedral meshes: E_c converges, identities hold", "
   const std::string name = GENERATE("tet", "poly");
   CAPTURE(name);
   const Mesh m(name);
-  double previous = 1e300;
+  double previous = 1e300, previous_l1 = 1e300, first = 0.0;
   for (double ratio : {2.0, 1.0, 0.5}) {
     CAPTURE(ratio);
     const RoundTrip r = round_trip(m, ratio);
-    std::printf("interp_foam %-5s dx_pMesh/dx_CFD %.2f: N_pMesh %d V_pMesh %.6f E_c %.3e %% max|A6| %.3f\n",
-                name.c_str(), ratio, r.pmesh.size(), r.pmesh.volume(), r.ec_percent, r.max_local);
-    // Fig. 12(a): the round-trip error falls as the pMesh is refined.
-    CHECK(std::fabs(r.ec_percent) < previous);
+    std::printf("interp_foam %-5s dx_pMesh/dx_CFD %.2f: N_pMesh %d V_pMesh %.6f E_c %.3e %% L1 %.4f %% max|A6| %.3f\n",
+                name.c_str(), ratio, r.pmesh.size(), r.pmesh.volume(), r.ec_percent, r.l1_percent, r.max_local);
+    // Fig. 12(a): the round-trip error falls as the pMesh is refined. E_c is a signed sum over cells that
+    // saturates below dx_pMesh = dx_CFD (section 7); on the poly dual at 0.5 it stays below its value at 2
+    // but not below that at 1 (it was below only while the pMesh had holes there). The local error L1,
+    // which has no cancellation, falls at every step on both meshes.
+    if (name == "tet" || ratio >= 1.0) CHECK(std::fabs(r.ec_percent) < previous);
+    else CHECK(std::fabs(r.ec_percent) < first);
+    if (ratio == 2.0) first = std::fabs(r.ec_percent);
     previous = std::fabs(r.ec_percent);
+    CHECK(r.l1_percent < previous_l1);
+    previous_l1 = r.l1_percent;
     // B o F preserves constants and is bounded by the source field.
     CHECK(r.w.uncovered_cells() == 0);
     const auto lambda = lambda_field(m.geo);
@@ -247,9 +257,50 @@ TEST_CASE("local error (A6): its two terms; volume-scaled weights leave only the
   // The voxel term averages out over coarser voxels: max |A6| falls as dx_pMesh grows.
   CHECK(scaled2.max < scaled1.max);
   CHECK(scaled4.max < 0.5 * scaled2.max);
-  // Finer voxels on the polyhedral dual: the fraction rule drops voxels where phi < 1/2 (section 2), the
-  // boxes of the cells there stick out of the pMesh and the cell term appears (only there, checked above).
-  if (name == "poly") CHECK(a6(0.5, true).max_cell_term > 1e-3);
+  // Finer voxels (ratio 0.5): phi falls below 1/2 inside the polyhedral dual, but those enclosed voxels are
+  // filled (PMeshOptions::fill_enclosed, section 2), so every cell's box still lies in the pMesh: no cell term.
+  CHECK(a6(0.5, true).max_cell_term < 1e-12);
+}
+
+TEST_CASE("voxels finer than the cells: no pMesh holes inside the cube, volume of the cube", "[interp][foam]") {
+  // phi (bounding-box density) is not 1 pointwise; once the voxels are finer than the cells it falls below
+  // 1/2 at voxels deep inside the polyhedral dual (section 2). Every lattice voxel of the cube must still be
+  // in the pMesh (the lattice fits the cube, so every voxel centre is inside the domain); at least those
+  // more than one voxel from the faces (depth >= 1), where no boundary rule can excuse a drop.
+  const std::string name = GENERATE("tet", "poly");
+  const double ratio = GENERATE(0.71, 0.5, 0.35);
+  CAPTURE(name, ratio);
+  const Mesh m(name);
+  const CellsView cells = m.view();
+  const CellStats st = cell_stats(cells);
+  const Lattice l = make_lattice(st.lo, st.hi, ratio * mean_cell_size(st));
+  const PMesh pm = build_pmesh(l, cells);
+  PMeshOptions nofill;
+  nofill.fill_enclosed = false;
+  const PMesh raw = build_pmesh(l, cells, nofill);
+  std::size_t holes = 0, holes_deep = 0, raw_holes_deep = 0;
+  for (index_t k = 0; k < l.n[2]; ++k)
+    for (index_t j = 0; j < l.n[1]; ++j)
+      for (index_t i = 0; i < l.n[0]; ++i) {
+        const index_t d = std::min({i, j, k, l.n[0] - 1 - i, l.n[1] - 1 - j, l.n[2] - 1 - k});
+        if (pm.find(i, j, k) < 0) holes += 1, holes_deep += d >= 1 ? 1 : 0;
+        if (raw.find(i, j, k) < 0 && d >= 1) ++raw_holes_deep;
+        if (raw.find(i, j, k) >= 0) REQUIRE(pm.find(i, j, k) >= 0);  // filling only adds voxels
+      }
+  std::printf("interp_foam holes %-5s ratio %.2f: %zu lattice voxels, fraction rule alone drops %zu at depth >= 1 "
+              "(V %.6f); filled pMesh drops %zu (%zu at depth >= 1), V %.6f\n",
+              name.c_str(), ratio, std::size_t(l.size()), raw_holes_deep, raw.volume(), holes, holes_deep, pm.volume());
+  CHECK(holes_deep == 0);
+  CHECK(std::fabs(pm.volume() - 1.0) < 1e-3);
+  // The fine poly dual does have interior holes under the fraction rule alone (the case this guards).
+  if (name == "poly" && ratio < 0.6) CHECK(raw_holes_deep > 0);
+  // Every filled voxel overlaps some cell's bounding box: it has weights (38) and F is defined there.
+  const MeshWeights w = build_weights(pm, cells);
+  for (index_t v = 0; v < pm.size(); ++v) {
+    REQUIRE(pm.fraction[std::size_t(v)] > 0.0);
+    REQUIRE(w.voxel_overlap[std::size_t(v)] > 0.0);
+  }
+  CHECK(w.uncovered_cells() == 0);
 }
 
 TEST_CASE("vector F, B and F' with the SIMD kernel equal the portable loops", "[interp][foam]") {

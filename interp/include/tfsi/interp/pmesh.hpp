@@ -22,9 +22,18 @@ struct PMeshOptions {
   /// Also keep the voxel holding each cell centre, so that every cell overlaps at least one voxel
   /// and B (37) is defined everywhere. Off by default: it biases the pMesh volume outward.
   bool keep_centre_voxels = false;
+  /// Coverage::fraction only: also keep every voxel that the fraction rule drops but that is enclosed by
+  /// the pMesh, i.e. not connected to the certain exterior through dropped voxels (26-neighbour flood fill
+  /// of the window). The certain exterior is the voxels that no cell's bounding box overlaps (phi_j = 0) and
+  /// those reaching beyond the bounding box of all cells. phi estimated from bounding boxes is not 1
+  /// pointwise, and voxels finer than the cells fall below 1/2 deep inside the domain (docs/interp.md,
+  /// section 2); this fills those holes and leaves the boundary as the fraction rule puts it. A filled
+  /// voxel has phi_j > 0, so some cell overlaps it and its weights (38) exist.
+  bool fill_enclosed = true;
   /// Owned box of lattice indices [box_lo, box_hi) per axis (an axis with box_hi <= box_lo is not
   /// restricted). An engine rank that owns a box of voxels and received every cell overlapping it builds
-  /// exactly the voxels of the single-rank pMesh that lie in its box, with the same phi and weights.
+  /// exactly the voxels of the single-rank pMesh that lie in its box, with the same phi and weights
+  /// (with fill_enclosed, up to exterior pockets that cross the cut and reach their exterior only beyond it).
   std::array<index_t, 3> box_lo{0, 0, 0};
   std::array<index_t, 3> box_hi{0, 0, 0};
 };
