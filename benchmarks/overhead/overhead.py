@@ -205,9 +205,9 @@ def main():
           f"\n# over {a.repeats} repeats. 2 cores shared with other jobs (load average at the end: {os.getloadavg()[0]:.1f}).")
     print(f"{'N':>4} {'cells':>6} {'parts':>5} {'steps':>5} | {'wall p':>7} {'wall c':>7} {'ratio':>6} | "
           f"{'loop p':>7} {'loop c':>7} {'ratio':>6} {'sprd%':>6} | {'solve p':>7} {'solve c':>7} {'exch c':>7} {'fvOpt':>6} | "
-          f"{'cpu p':>6} {'cpu c':>6} {'eng':>6} {'ratio':>6} | {'p its p/c':>12} {'/it':>6}")
+          f"{'cpu p':>6} {'cpu c':>6} {'eng':>6} {'ratio':>6} | {'p its p/c':>12} {'/it':>6} | {'cpl%':>5}")
     print(f"{'':>4} {'':>6} {'':>5} {'':>5} | {'(s)':>7} {'(s)':>7} {'':>6} | {'(s)':>7} {'(s)':>7} {'':>6} {'':>6} | "
-          f"{'ms/step':>7} {'ms/step':>7} {'ms/step':>7} {'ms/st':>6} | {'(s)':>6} {'(s)':>6} {'(s)':>6} {'':>6} | {'':>12} {'ratio':>6}")
+          f"{'ms/step':>7} {'ms/step':>7} {'ms/step':>7} {'ms/st':>6} | {'(s)':>6} {'(s)':>6} {'(s)':>6} {'':>6} | {'':>12} {'ratio':>6} | {'':>5}")
     out = []
     for n, info, runs in rows:
         p, c = runs["plain"], runs["coupled"]
@@ -227,17 +227,20 @@ def main():
         # forcing's diagonal), so its solvers iterate a different number of times.
         per_it = (loop_c / max(c[0]["its"].get("p", 1), 1)) / (loop_p / max(p[0]["its"].get("p", 1), 1))
         ms = 1e3 / steps_n
+        # What the coupling adds to the fluid's critical path (exchange + interpolation + waiting for the
+        # engine, and the forcing): the function object and the fvOption against the plain solve.
+        cpl = 100.0 * (cb["fo"] + cb["fvopt"]) / pb["solve"]
         print(f"{n:4d} {cells:6.0f} {parts:5d} {steps_n:5d} | {wall_p:7.2f} {wall_c:7.2f} {wall_c / wall_p:6.2f} | "
               f"{loop_p:7.2f} {loop_c:7.2f} {loop_c / loop_p:6.2f} {sprd:6.0f} | {pb['solve'] * ms:7.2f} {cb['solve'] * ms:7.2f} "
               f"{cb['fo'] * ms:7.2f} {cb['fvopt'] * ms:6.3f} | {cpu_p:6.2f} {cpu_c:6.2f} {eng_cpu:6.2f} "
-              f"{(cpu_c + eng_cpu) / cpu_p:6.2f} | {pi:>12} {per_it:6.2f}")
+              f"{(cpu_c + eng_cpu) / cpu_p:6.2f} | {pi:>12} {per_it:6.2f} | {cpl:5.1f}")
         out.append(dict(n=n, cells=cells, particles=parts, steps=steps_n, wall_plain=wall_p, wall_coupled=wall_c,
                         loop_plain=loop_p, loop_coupled=loop_c, solve_plain=pb["solve"], solve_coupled=cb["solve"],
                         exchange=cb["fo"], fvoption=cb["fvopt"], cpu_plain=cpu_p, cpu_fluid_coupled=cpu_c,
                         cpu_engine=eng_cpu, its_plain=p[0]["its"], its_coupled=c[0]["its"],
                         walls_plain=[x["wall"] for x in p], walls_coupled=[x["wall"] for x in c],
                         loops_plain=[x["loop"] for x in p], loops_coupled=[x["loop"] for x in c],
-                        loop_ratio_per_p_iteration=per_it, load_end=os.getloadavg()[0]))
+                        loop_ratio_per_p_iteration=per_it, coupling_percent=cpl, load_end=os.getloadavg()[0]))
     print("# wall: whole runs (coupled: launcher, MPI start, engine set-up included). loop: the time loop alone"
           "\n# (OpenFOAM profiling: application::main minus functionObjects.start()); ratio = coupled / plain, goal < 1.10."
           "\n# sprd = (max - min) / min of loop over the repeats, the larger of the two. solve: Time::run's share"
@@ -245,7 +248,8 @@ def main():
           "\n# wait for the engine, receive); fvOpt: tfsiDirectForcing::constrain. cpu p / cpu c: pimpleFoam's"
           "\n# ExecutionTime; eng: CPU of the coupled job minus the fluid's (engine, mpirun); ratio = (cpu c + eng) / cpu p."
           "\n# p its: pressure iterations, plain / coupled (the forcing changes the matrices); /it ratio: the loop"
-          "\n# ratio divided by the ratio of pressure iterations."
+          "\n# ratio divided by the ratio of pressure iterations. cpl%: what the coupling puts on the fluid's path,"
+          "\n# (exch c + fvOpt) / solve p; goal < 10 % (the extra pressure iterations are the immersed walls' physics)."
           f"\n# wall time of this benchmark: {time.monotonic() - t_all:.0f} s")
     if a.json:
         with open(a.json, "w") as f:

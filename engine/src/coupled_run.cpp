@@ -99,7 +99,8 @@ class EngineRun {
       check_finite(step + 1, t + dt);
       check_kinetic_energy(step + 1, t + dt);
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
-      send_solid(regroup_here);
+      // Static scene: the fields of the first answer hold for the whole run; the fluid does not wait for more.
+      if (!static_solid_ || step == step0) send_solid(regroup_here);
       ++step;
       write_output(t + dt, step);
       int regroup_any = 0;
@@ -142,6 +143,9 @@ class EngineRun {
     }
     eh.timeout_s = timeout_;
     eh.solid_force = cfg_.coupling.reaction_force ? 1 : 0;
+    static_solid_ = !regroup_every_step_;
+    for (const auto& b : cfg_.bodies) static_solid_ = static_solid_ && b.kind == config::BodyKind::Static;
+    eh.static_solid = static_solid_ ? 1 : 0;
     std::snprintf(eh.run_name, sizeof eh.run_name, "%s", cfg_.run.name.c_str());
     cpl::send_to_remote_leader(inter_, app_, &eh, sizeof eh, cpl::tag_engine_hello, timeout_,
                                "the fluid (engine hello)");
@@ -1033,6 +1037,7 @@ class EngineRun {
   std::unique_ptr<output::ParticleWriter> writer_;
   std::ofstream csv_;                 // rank 0: <name>_coupling.csv
   bool restart_ = false;
+  bool static_solid_ = false;         // every body static: only the first step is answered (EngineHello)
   double pd_mass_ = 0;                // total mass of the deformable bodies
   std::vector<double> ke_history_;    // their kinetic energy over the last fluid steps (guard)
   double next_checkpoint_ = -1;       // next checkpoint time (-1: not yet set)

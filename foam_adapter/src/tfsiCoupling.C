@@ -72,6 +72,8 @@ Foam::functionObjects::tfsiCoupling::tfsiCoupling
     sharpeningThreshold_(0.5),
     timeout_(600),
     reactionForce_(false),
+    staticSolid_(false),
+    haveSolid_(false),
     lastExchange_(-1),
     regroupNext_(false),
     stopped_(false),
@@ -81,7 +83,7 @@ Foam::functionObjects::tfsiCoupling::tfsiCoupling
     forcingPower_(0)
 {
     storeScalar(mesh_, "alpha_s", true);
-    storeScalar(mesh_, "g_s", false);
+    storeScalar(mesh_, "g_s", true);  // the sharpened forcing weight g(alpha_s) of (58), written for inspection
     // forcing coefficient c_P/V_P (1/s), set by tfsiDirectForcing; written so that a restart sends the
     // same forcing diagnostics (and reaction velocity) as the uninterrupted run
     storeScalar(mesh_, "tfsi_c", true);
@@ -176,6 +178,7 @@ void Foam::functionObjects::tfsiCoupling::connect()
     sharpeningThreshold_ = engine.sharpening_threshold;
     timeout_ = engine.timeout_s;
     reactionForce_ = engine.solid_force == 1;
+    staticSolid_ = engine.static_solid == 1;
 
     Info<< "tfsiCoupling: connected to engine run '" << engine.run_name << "' on " << nEngineRanks_
         << " rank(s), " << hello.n_fluid_ranks << " fluid rank(s), solid force "
@@ -305,8 +308,19 @@ void Foam::functionObjects::tfsiCoupling::exchange()
         }
         recvs[e].resize(cpl::header_size + cpl::solid_stride*list.size());
     }
+    // Static scene (EngineHello::static_solid): the first answer holds for the whole run. The velocity still
+    // goes to the engine for its force diagnostics, but the fluid waits neither for the engine's step nor for
+    // the message to be taken: it stays in flight while the fluid solves the next step.
+    if (staticSolid_ && haveSolid_)
+    {
+        waitPending();  // the previous step's message, long delivered by now
+        pendingSends_ = std::move(sends);
+        pendingRequests_ = cpl::post_all(inter_, pendingSends_, cpl::tag_velocity);
+        return;
+    }
     cpl::send_all(inter_, sends, cpl::tag_velocity, timeout_, "the engine (velocity)");
     cpl::recv_all(inter_, recvs, cpl::tag_solid, timeout_, "the engine's solid fields");
+    haveSolid_ = true;
 
     // Add the engine ranks' numerators of B (37); the denominator sum_j w_ij is the largest one reported.
     scalarField alphaN(mesh_.nCells(), Zero), denom(mesh_.nCells(), Zero);
@@ -401,9 +415,19 @@ void Foam::functionObjects::tfsiCoupling::measureForcing()
 }
 
 
+void Foam::functionObjects::tfsiCoupling::waitPending()
+{
+    if (pendingRequests_.empty()) return;
+    cpl::wait_all(pendingRequests_, timeout_, "the engine to take the velocity");
+    pendingRequests_.clear();
+    pendingSends_.clear();
+}
+
+
 void Foam::functionObjects::tfsiCoupling::stop()
 {
     if (stopped_ || inter_ == MPI_COMM_NULL) return;
+    waitPending();
     // The engine regroups right after flagging it, also after the last step: answer that phase first.
     if (regroupNext_) regroup();
     measureForcing();

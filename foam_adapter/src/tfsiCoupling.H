@@ -68,7 +68,13 @@ class tfsiCoupling
         scalar sharpeningParameter_;
         scalar sharpeningThreshold_;
         scalar timeout_;
-        bool reactionForce_;   // coupling.solid_force: reaction (send u_r instead of U)
+        bool reactionForce_;
+        bool staticSolid_;     // every body static: after the first answer, send u without waiting
+        bool haveSolid_;       // alpha_s, U_s of an engine answer are in place
+        //- Static scene: the last velocity message, in flight while the fluid solves the next step
+        std::vector<std::vector<double>> pendingSends_;
+        std::vector<MPI_Request> pendingRequests_;
+        void waitPending();   // coupling.solid_force: reaction (send u_r instead of U)
 
         //- Local cell lists per engine rank (cells overlapping that rank's active box)
         std::vector<std::vector<label>> cellLists_;

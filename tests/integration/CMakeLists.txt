@@ -26,6 +26,10 @@ foreach(side engine fluid)
            COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/kill kill --side ${side})
 endforeach()
 add_test(NAME integration.launch.cluster_forms COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/cluster cluster)
+add_test(NAME integration.forcing.sharpening
+         COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/sharpening sharpening)
+add_test(NAME integration.deformable.fluid_count_independence
+         COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/fluid_ranks fluid_ranks)
 add_test(NAME integration.restart.bitwise
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/restart restart --solid-force reaction)
 add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/guards guards)

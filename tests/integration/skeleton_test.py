@@ -12,6 +12,8 @@ Each scenario launches the real job through build/bin/tfsi and checks what cross
   deformable a deformable (NOSB-PD) body gives the same particles and fluid with M = 1 and M = 2;
   transport  the deformable body (rho_s = rho_f) is carried by the cavity vortex, stably, for 3 s.
   restart    a run stopped at 0.2 s and continued with tfsi run --restart equals the uninterrupted one bit for bit.
+  sharpening the power, tanh and linear g(alpha_s) of (58) reach the forcing (written g_s = g(alpha_s)).
+  fluid_ranks a deformable body with N = 1 and N = 2 fluid ranks: same motion to solver tolerance.
 """
 import argparse
 import json
@@ -269,6 +271,95 @@ def scenario_restart(tfsi, work, solid_force="slip"):
     check(moved > 1e-3, f"the block moves (max |v| {moved:.3g} m/s), so the comparison means something")
 
 
+def read_internal_scalars(path):
+    """internalField of an ASCII OpenFOAM volScalarField (nonuniform or uniform)."""
+    text = open(path).read()
+    m = re.search(r"internalField\s+nonuniform\s+List<scalar>\s*(\d+)\s*\(", text)
+    if not m:
+        m = re.search(r"internalField\s+uniform\s+([^;]+);", text)
+        return np.array([float(m.group(1))])
+    n = int(m.group(1))
+    return np.array([float(x) for x in text[m.end():].split(")")[0].split()[:n]])
+
+
+def scenario_sharpening(tfsi, work):
+    """The interface sharpening g(alpha_s) of eq. (58) chosen in the YAML reaches the fluid's forcing: for the
+    power (m = 2), tanh (alpha_t = 0.4, l_w = 0.1) and linear forms the written g_s equals g(alpha_s) in every
+    cell, the partly solid cells see the expected weights, and the solid still holds the fluid."""
+    import yaml
+    base = yaml.safe_load(open(CONFIG))
+    forms = {
+        "power": ({"type": "power", "exponent": 2.0}, lambda a: a ** 2.0),
+        "tanh": ({"type": "tanh", "threshold": 0.4, "width": 0.1},
+                 lambda a: (np.tanh((a - 0.4) / 0.1) + np.tanh(4.0)) / (np.tanh(6.0) + np.tanh(4.0))),
+        "none": ({"type": "none"}, lambda a: a),
+    }
+    for name, (spec, g) in forms.items():
+        cfg = dict(base)
+        cfg["forcing"] = dict(base.get("forcing") or {}, sharpening=spec)
+        path = os.path.join(work, f"sharpen_{name}.yaml")
+        os.makedirs(work, exist_ok=True)
+        yaml.safe_dump(cfg, open(path, "w"))
+        out = os.path.join(work, name)
+        p, wall = launch(tfsi, out, 1, 1, config=path)
+        check(p.returncode == 0, f"sharpening {name}: the job exits 0 ({p.stderr.strip()[-300:]})")
+        if p.returncode != 0:
+            continue
+        # At 0.3 s the box (moving 0.1, 0.05 m/s) sits off the 0.025 m cell grid: its edge cells are partly solid.
+        a = read_internal_scalars(os.path.join(out, "case", "0.3", "alpha_s"))
+        gs = read_internal_scalars(os.path.join(out, "case", "0.3", "g_s"))
+        partial = (a > 1e-6) & (a < 1 - 1e-6)
+        err = np.abs(gs - g(a)).max()
+        print(f"sharpening {name}: {partial.sum()} partly solid cells, max |g_s - g(alpha_s)| = {err:.3g}")
+        check(partial.sum() > 10, f"sharpening {name}: the interface has partly solid cells ({partial.sum()})")
+        check(err < 1e-8, f"sharpening {name}: g_s = g(alpha_s) of (58) in every cell (max error {err:.3g})")
+        check(np.abs(gs[a == 0]).max() == 0 and np.abs(gs[a >= 1 - 1e-12] - 1).max() < 1e-9,
+              f"sharpening {name}: g(0) = 0 and g(1) = 1")
+        s = json.load(open(os.path.join(out, "output", "skeleton_summary.json")))
+        check(s["solid_slip_final"] < 1e-4 * math.hypot(0.1, 0.05),
+              f"sharpening {name}: the solid holds the fluid (slip {s['solid_slip_final']:.3g} m/s)")
+
+
+def scenario_fluid_ranks(tfsi, work):
+    """N-independence of the two-way coupling: a deformable block dragged by the lid (solid_force reaction,
+    no damage) with N = 1 and N = 2 fluid ranks gives the same particle motion and fluid velocity to solver
+    tolerance (the decomposed pressure solve differs in round-off)."""
+    import yaml
+    cfg = yaml.safe_load(open(os.path.join(REPO, "configs", "skeleton", "deformable.yaml")))
+    cfg["coupling"]["solid_force"] = "reaction"
+    cfg["bodies"][0]["shape"] = {"type": "box", "min": [0.4, 0.9, 0.0], "max": [0.6, 0.975, 0.025]}
+    config = os.path.join(work, "fluid_ranks.yaml")
+    os.makedirs(work, exist_ok=True)
+    yaml.safe_dump(cfg, open(config, "w"))
+    case = skeleton_case_copy(os.path.join(work, "case"), {"endTime": 0.2, "writeInterval": 0.1})
+    fv = os.path.join(case, "constant", "fvOptions")
+    text = open(fv).read()
+    open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.9;"))
+    res = {}
+    for nf in (1, 2):
+        out = os.path.join(work, f"n{nf}")
+        p, wall = launch(tfsi, out, nf, 1, case=case, config=config)
+        check(p.returncode == 0, f"N={nf}: the job exits 0 ({p.stderr.strip()[-300:]})")
+        if p.returncode != 0:
+            return
+        if nf > 1:  # the global cell order, as the N = 1 run writes it
+            r = subprocess.run(["reconstructPar", "-case", os.path.join(out, "case"), "-time", "0.2"],
+                               capture_output=True, text=True,
+                               env={**os.environ, "WM_PROJECT_DIR": os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam")})
+            check(r.returncode == 0, f"reconstructPar of the N={nf} run ({r.stderr.strip()[-200:]})")
+        with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
+            last = f["steps"][sorted(f["steps"].keys())[-1]]
+            o = np.argsort(last["id"][:])
+            res[nf] = (last["displacement"][:][o], final_velocity(out, 1, "0.2"))
+    (d1, u1), (d2, u2) = res[1], res[2]
+    dd = np.abs(d1 - d2).max() / np.abs(d1).max()
+    du = np.abs(u1 - u2).max() / np.abs(u1).max()
+    print(f"fluid ranks: max displacement {np.abs(d1).max():.3g} m; N=1 vs N=2: rel. |d(disp)| {dd:.3g}, rel. |dU| {du:.3g}")
+    check(np.abs(d1).max() > 1e-3, "the block moves (displacement > 1 mm), so the comparison means something")
+    check(dd < 1e-5, f"particle displacements do not depend on the fluid rank count (rel. {dd:.3g} < 1e-5)")
+    check(du < 1e-5, f"the fluid velocity does not depend on the fluid rank count (rel. {du:.3g} < 1e-5)")
+
+
 def scenario_guards(tfsi, work):
     """Run-time guards end the job with the reason, non-zero on both programs, and leave a readable last
     output: a deformable body that pokes out of the fluid mesh, a PD sub-step count above pd.max_substeps, the
@@ -414,6 +505,7 @@ def main():
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["run", "compare", "fail", "kill", "badconfig", "deformable", "transport", "restart",
+                                         "sharpening", "fluid_ranks",
                                          "guards", "cluster"])
     ap.add_argument("--side", choices=["engine", "fluid"], default="engine")
     ap.add_argument("--regroup-every-step", action="store_true")
@@ -435,6 +527,10 @@ def main():
         scenario_deformable_transport(a.tfsi, a.work)
     elif a.scenario == "cluster":
         scenario_cluster(a.tfsi, a.work)
+    elif a.scenario == "sharpening":
+        scenario_sharpening(a.tfsi, a.work)
+    elif a.scenario == "fluid_ranks":
+        scenario_fluid_ranks(a.tfsi, a.work)
     elif a.scenario == "restart":
         scenario_restart(a.tfsi, a.work, a.solid_force)
     elif a.scenario == "guards":

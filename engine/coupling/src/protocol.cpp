@@ -95,12 +95,17 @@ int remote_size(MPI_Comm inter) {
 }
 }  // namespace
 
-void send_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag, double timeout_s,
-              const std::string& what) {
+std::vector<MPI_Request> post_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag) {
   const int remote = remote_size(inter);
   std::vector<MPI_Request> req(remote);
   for (int p = 0; p < remote; ++p)
     MPI_Isend(sends[p].data(), static_cast<int>(sends[p].size()), MPI_DOUBLE, p, tag, inter, &req[p]);
+  return req;
+}
+
+void send_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag, double timeout_s,
+              const std::string& what) {
+  std::vector<MPI_Request> req = post_all(inter, sends, tag);
   wait_all(req, timeout_s, what);
 }
 

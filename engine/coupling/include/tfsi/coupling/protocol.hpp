@@ -16,6 +16,7 @@
 //              and the denominator sum_j w_ij of its pMesh; the fluid adds the numerators of all engine
 //              ranks and divides by the largest denominator (a rank whose cells do not surround cell i
 //              sees fewer pMesh voxels there, never more);
+//              With EngineHello::static_solid the engine answers only the first step (the fields never change).
 //   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
 //
 // A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
@@ -60,6 +61,11 @@ struct EngineHello {
   std::int32_t n_engine_ranks = 0;
   std::int32_t sharpening = 0;  // 0 none, 1 power (alpha^p), 2 tanh
   std::int32_t solid_force = 0;  // coupling.solid_force: 0 slip (fluid sends u), 1 reaction (fluid sends u_r)
+  // 1: every body is static, so the solid fields of the first step hold for the whole run: after the first
+  // step the engine answers no step message (the fluid sends u for the diagnostics and goes on, never waiting
+  // for the engine), only the stop. 0: the engine answers every step.
+  std::int32_t static_solid = 0;
+  std::int32_t reserved = 0;
   double sharpening_parameter = 1;  // exponent m (power) or width l_w (tanh), eq. (58)
   double sharpening_threshold = 0.5;  // alpha_t (tanh), eq. (58)
   double timeout_s = 600;
@@ -100,6 +106,9 @@ void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::s
 // One phase, sending side: sends[p] goes to remote rank p (every remote rank gets exactly one message).
 void send_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag, double timeout_s,
               const std::string& what);
+// The same without waiting: the sends are posted and their requests returned; `sends` must stay alive and
+// unchanged until wait_all on the requests (a fluid that does not wait for the engine's answer).
+std::vector<MPI_Request> post_all(MPI_Comm inter, const std::vector<std::vector<double>>& sends, int tag);
 // One phase, receiving side: recvs[p] (pre-sized to the expected length) from every remote rank p.
 void recv_all(MPI_Comm inter, std::vector<std::vector<double>>& recvs, int tag, double timeout_s,
               const std::string& what);
