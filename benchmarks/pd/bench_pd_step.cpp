@@ -6,11 +6,26 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "tfsi/pd/model.hpp"
 
 using namespace tfsi::pd;
+
+namespace {
+// What pd/src/nosb_kernels.cpp selects (same test): AVX2+FMA forms unless the CPU lacks them or TFSI_PD_SIMD=0.
+bool simd_kernels_expected() {
+  const char* e = std::getenv("TFSI_PD_SIMD");
+  if (e && std::string(e) == "0") return false;
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   std::vector<int> sides;
@@ -52,7 +67,9 @@ int main(int argc, char** argv) {
                 std::chrono::duration<double>(t1 - t0).count(), 1e3 * step, 1e3 * med, 1e3 * force, nb / step,
                 nb / med, static_cast<double>(m.memory_bytes()) / m.size());
   }
-  std::printf("bond_upd/s = bonds / (fastest full step), upd/s(med) with the median; one core, single thread. LAMMPS peri/lps reference quoted in issue 3\n"
-              "(not measured here; Debian lammps not installed): 20,384 particles, 0.16 s/step, ~1.3e7 bond updates/s.\n");
+  std::printf("bond_upd/s = bonds / (fastest full step), upd/s(med) with the median; one core, single thread.\n"
+              "Bond kernels: %s (TFSI_PD_SIMD=0 forces the portable loops). LAMMPS side by side: "
+              "benchmarks/pd/pd_vs_lammps.sh.\n",
+              simd_kernels_expected() ? "AVX2+FMA" : "portable");
   return 0;
 }

@@ -251,7 +251,9 @@ def table_fracture(rows):
     out = ["| parameter | value | result | first unstable step | sub-steps | t / t_end | dt_min / dt_max [s] | max speed / v_grip | crack front [mm] | wall [s] | note |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        note = r.get("reason", "") or ("sub-step cap reached (dt collapse)" if r.get("t", 1) < 0.999 * r.get("t_end", 0) else "")
+        capped = r.get("t", 1) < 0.999 * r.get("t_end", 0)
+        collapse = r.get("dt_min", 0) < 0.1 * r.get("dt_max", 0)
+        note = r.get("reason", "") or (("sub-step cap reached" + (" (dt collapse)" if collapse else "")) if capped else "")
         out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s |" % (
             r["param"], fmt_value(r["value"]), "stable" if r["stable"] else "**unstable**",
             r["first_unstable_step"] if not r["stable"] else "-", r.get("steps", "-"),

@@ -73,6 +73,107 @@ struct CellList {
 };
 
 double influence(Influence w, double len, double delta) { return w == Influence::Constant ? 1.0 : delta / len; }
+
+// Smallest eigenvalue of K_P = sum_N w mu (xi x xi) V_N (9) with the current bond factors.
+double shape_tensor_min_eigenvalue(std::size_t i, const std::size_t* off, const std::int32_t* nbr, const double* wv,
+                                   const double* mu, const double* x) {
+  double K[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  for (std::size_t b = off[i]; b < off[i + 1]; ++b) {
+    const std::size_t j = static_cast<std::size_t>(nbr[b]);
+    const double e[3] = {x[3 * j] - x[3 * i], x[3 * j + 1] - x[3 * i + 1], x[3 * j + 2] - x[3 * i + 2]};
+    const double c = wv[b] * mu[b];
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) K[3 * r + q] += c * e[r] * e[q];
+  }
+  double lam[3], Q[9];
+  m3::sym_eig(K, lam, Q);
+  return std::min(lam[0], std::min(lam[1], lam[2]));
+}
+// Step 2 of compute_forces for all particles (K^-1 already rebuilt where damage changed it). Compiled twice,
+// for x86-64-v3 (AVX2, FMA) and the baseline, chosen at load time (GCC target_clones); the same clone runs
+// for every particle, so a result depends on the particle's own data alone.
+struct ParticleStage {
+  std::size_t n;
+  const Options* opt;
+  const Law* law;
+  const double *mu_c, *beta, *kappa, *d, *Kinv, *Kl, *Nl;
+  const std::uint8_t* kbad;
+  double *F, *P, *G;
+  double cstab, alpha_den;
+};
+
+#if (defined(__GNUC__) && !defined(__clang__)) && defined(__x86_64__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void particle_stage(const ParticleStage& q) {
+  // Four particles at a time: F (10) and b = F F^T for each, the eigen-decompositions the Ogden law needs
+  // in one call (kernels::sym_eig4), then the rest particle by particle.
+  for (std::size_t i0 = 0; i0 < q.n; i0 += 4) {
+    const std::size_t cnt = std::min<std::size_t>(4, q.n - i0);
+    double bq[36], lamq[12], Qq[36];
+    bool eig[4] = {false, false, false, false};
+    for (std::size_t l = 0; l < 4; ++l) {
+      m3::identity(bq + 9 * l);
+      if (l >= cnt) continue;
+      const std::size_t i = i0 + l;
+      if (q.kbad[i]) continue;
+      double* F = q.F + 9 * i;
+      double N[9];
+      std::copy(F, F + 9, N);
+      m3::mul(N, q.Kinv + 9 * i, F);
+      if (q.law[i] == Law::Ogden && m3::det(F) > 1e-3) {
+        m3::mul_abt(F, F, bq + 9 * l);
+        eig[l] = true;
+      }
+    }
+    if (eig[0] || eig[1] || eig[2] || eig[3]) kernels::sym_eig4(bq, lamq, Qq);
+    for (std::size_t l = 0; l < cnt; ++l) {
+      const std::size_t i = i0 + l;
+      double* F = q.F + 9 * i;
+      double* P = q.P + 9 * i;
+      double* G = q.G + kernels::kGStride * i;
+      double A[9];  // A_P, row-major
+      if (q.kbad[i]) {
+        m3::identity(F);
+        for (int k = 0; k < 9; ++k) P[k] = A[k] = 0.0;
+      } else {
+        if (eig[l])
+          laws::Ogden::pk1_from_eig(F, lamq + 3 * l, Qq + 9 * l, q.mu_c[i], q.beta[i], q.kappa[i], P);
+        else if (m3::det(F) > 1e-3)
+          first_piola(q.law[i], F, q.mu_c[i], q.beta[i], q.kappa[i], P);
+        else  // inverted or collapsed family (e.g. a fragment of broken bonds): no stress
+          for (int k = 0; k < 9; ++k) P[k] = 0.0;
+        if (q.opt->stress_degradation && q.d[i] > 0.0) {
+          const double alpha = (1.0 - std::exp(-q.opt->degradation_a * std::pow(q.d[i], q.opt->degradation_m))) / q.alpha_den;
+          for (int k = 0; k < 9; ++k) P[k] *= (1.0 - alpha);
+        }
+        if (q.opt->stabilise && q.opt->stabilisation_form == StabilisationForm::Consistent) {
+          // consistent term: P_eff = P - B, B = c (Nl - F Kl) = sum_N w c (z x xi) / |xi| V_N
+          double FK[9];
+          m3::mul(F, q.Kl + 9 * i, FK);
+          const double ci = q.cstab * q.kappa[i];
+          const double* Nl = q.Nl + 9 * i;
+          double Pe[9];
+          for (int k = 0; k < 9; ++k) Pe[k] = P[k] - ci * (Nl[k] - FK[k]);
+          m3::mul(Pe, q.Kinv + 9 * i, A);
+        } else {
+          m3::mul(P, q.Kinv + 9 * i, A);
+        }
+      }
+      // G record (nosb_kernels.hpp): A and c F by columns padded to 4, c in the padding of A's first column.
+      const double ci = q.cstab * q.kappa[i];
+      for (int c = 0; c < 3; ++c) {
+        for (int r = 0; r < 3; ++r) {
+          G[kernels::kGA + 4 * c + r] = A[3 * r + c];
+          G[kernels::kGC + 4 * c + r] = ci * F[3 * r + c];
+        }
+        G[kernels::kGA + 4 * c + 3] = 0.0;
+        G[kernels::kGC + 4 * c + 3] = 0.0;
+      }
+      G[kernels::kGc] = ci;
+    }
+  }
+}
 }  // namespace
 
 Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams& material, std::vector<double> volumes)
@@ -109,7 +210,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   Nl_.assign(9 * n_, 0.0);
   F_.assign(9 * n_, 0.0);
   P_.assign(9 * n_, 0.0);
-  G_.assign(kernels::kGStride * n_, 0.0);
+  G_.assign(kernels::kGStride * n_ + 8, 0.0);  // + 8: room to start the records on a 64-byte boundary
   d_.assign(n_, 0.0);
   dg_.assign(n_, 0.0);
   sumv_.assign(n_, 0.0);
@@ -118,7 +219,10 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   sumva_.assign(n_, 0.0);
   a_off_.assign(n_ + 1, 0);
   build_families();
-  for (std::size_t i = 0; i < n_; ++i) update_shape_tensor(i);
+  for (std::size_t i = 0; i < n_; ++i) {
+    update_shape_tensor(i);
+    kmin_[i] = shape_tensor_min_eigenvalue(i, off_.data(), nbr_.data(), wv_.data(), mu_.data(), x_.data());
+  }
   // Shape-tensor eigenvalue of a complete family on the lattice of spacing dp (volumes dp^3), used to
   // scale the time step of particles with truncated (stiffer) families.
   const int r = static_cast<int>(std::ceil(opt_.horizon_factor));
@@ -202,9 +306,8 @@ void Model::update_shape_tensor(std::size_t i) {
     kbad_[i] = 0;
     m3::inverse(K, Ki);
   }
-  double lam[3], Q[9];
-  m3::sym_eig(K, lam, Q);
-  kmin_[i] = std::min(lam[0], std::min(lam[1], lam[2]));
+  // kmin_ (the time-step truncation factor of elastic_dt) is not updated here: it belongs to the family
+  // as built (constructor, cut_bonds), not to the one that stretch damage leaves (see elastic_dt).
   kdirty_[i] = 0;
 }
 
@@ -334,7 +437,10 @@ std::size_t Model::cut_bonds(const std::function<bool(const Vec3&, const Vec3&)>
     }
   }
   for (std::size_t i = 0; i < n_; ++i)
-    if (kdirty_[i]) update_shape_tensor(i);
+    if (kdirty_[i]) {
+      update_shape_tensor(i);
+      kmin_[i] = shape_tensor_min_eigenvalue(i, off_.data(), nbr_.data(), wv_.data(), mu_.data(), x_.data());
+    }
   forces_stale_ = true;
   return count;
 }
@@ -349,57 +455,44 @@ void Model::set_body_force(const double* b) {
 
 void Model::compute_forces() {
   // 1. Bond stretch, irreversible damage (14)-(15), deformation sums of (10).
+  const double wdelta = opt_.influence == Influence::InverseLength ? delta_ : 0.0;
   kernels::stretch_damage_deformation(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                      y_.data(), s1_.data(), s2_.data(), F_.data(), Nl_.data(), kdirty_.data());
+                                      y_.data(), s1_.data(), s2_.data(), vol_.data(), wdelta, F_.data(), Nl_.data(),
+                                      kdirty_.data());
   // 2. Per particle: K^-1 where damage changed it (9), F (10), P from the law, (17)-(18), A = P K^-1.
   const double cstab =
       opt_.stabilise ? opt_.stabilisation_scale * 9.0 / (kPi * delta_ * delta_ * delta_ * delta_) : 0.0;
   const double alpha_den = 1.0 - std::exp(-opt_.degradation_a);
-  for (std::size_t i = 0; i < n_; ++i) {
+  for (std::size_t i = 0; i < n_; ++i)
     if (kdirty_[i]) update_shape_tensor(i);
-    double* F = &F_[9 * i];
-    double* P = &P_[9 * i];
-    double* G = &G_[kernels::kGStride * i];
-    if (kbad_[i]) {
-      m3::identity(F);
-      for (int k = 0; k < 9; ++k) P[k] = G[k] = 0.0;
-    } else {
-      double N[9];
-      std::copy(F, F + 9, N);
-      m3::mul(N, &Kinv_[9 * i], F);
-      if (m3::det(F) > 1e-3)
-        first_piola(law_[i], F, mu_c_[i], beta_[i], kappa_[i], P);
-      else  // inverted or collapsed family (e.g. a fragment of broken bonds): no stress
-        for (int k = 0; k < 9; ++k) P[k] = 0.0;
-      if (opt_.stress_degradation && d_[i] > 0.0) {
-        const double alpha = (1.0 - std::exp(-opt_.degradation_a * std::pow(d_[i], opt_.degradation_m))) / alpha_den;
-        for (int k = 0; k < 9; ++k) P[k] *= (1.0 - alpha);
-      }
-      if (opt_.stabilise && opt_.stabilisation_form == StabilisationForm::Consistent) {
-        // consistent term: P_eff = P - B, B = c (Nl - F Kl) = sum_N w c (z x xi) / |xi| V_N
-        double FK[9];
-        m3::mul(F, &Kl_[9 * i], FK);
-        const double ci = cstab * kappa_[i];
-        const double* Nl = &Nl_[9 * i];
-        double Pe[9];
-        for (int k = 0; k < 9; ++k) Pe[k] = P[k] - ci * (Nl[k] - FK[k]);
-        m3::mul(Pe, &Kinv_[9 * i], G);
-      } else {
-        m3::mul(P, &Kinv_[9 * i], G);
-      }
-    }
-    const double ci = cstab * kappa_[i];
-    for (int k = 0; k < 9; ++k) G[9 + k] = ci * F[k];
-    G[18] = ci;
-    G[19] = 0.0;
-  }
+  ParticleStage q;
+  q.n = n_;
+  q.opt = &opt_;
+  q.law = law_.data();
+  q.mu_c = mu_c_.data();
+  q.beta = beta_.data();
+  q.kappa = kappa_.data();
+  q.d = d_.data();
+  q.Kinv = Kinv_.data();
+  q.Kl = Kl_.data();
+  q.Nl = Nl_.data();
+  q.kbad = kbad_.data();
+  q.F = F_.data();
+  q.P = P_.data();
+  // the G records start on a 64-byte boundary (three cache lines each)
+  double* const Gb = reinterpret_cast<double*>((reinterpret_cast<std::uintptr_t>(G_.data()) + 63) & ~std::uintptr_t(63));
+  q.G = Gb;
+  q.cstab = cstab;
+  q.alpha_den = alpha_den;
+  particle_stage(q);
   // 3. Pairwise forces (6), (8), (11)-(13).
   if (opt_.stabilisation_form == StabilisationForm::Consistent)
     kernels::correspondence_forces<true>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                         y_.data(), G_.data(), motion_.data(), f_.data());
+                                         y_.data(), vol_.data(), wdelta, Gb, motion_.data(), f_.data());
   else
     kernels::correspondence_forces<false>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(),
-                                          x_.data(), y_.data(), G_.data(), motion_.data(), f_.data());
+                                          x_.data(), y_.data(), vol_.data(), wdelta, Gb, motion_.data(),
+                                          f_.data());
   // 4. Adhesion (46)-(49) with irreversible bilinear damage, surface damage (52). A particle with
   //    k_a = 0 holds no adhesive bonds (it collides with the anchors instead).
   const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
@@ -501,6 +594,14 @@ double Model::elastic_dt(const std::uint8_t* only) const {
   // the stiffening of the Ogden law at large stretch); shortened by sqrt(lambda_min(K_P)/lambda_full)
   // for truncated families (their K^-1, hence their stiffness, is larger); wall springs (46), (50) as
   // 0.5 / omega.
+  // lambda_min is that of the family as built (the body's surfaces and pre-cracks: constructor and
+  // cut_bonds), not of the family stretch damage leaves. Under damage a bond's factor mu weighs both
+  // K_P and the force the bond carries, w mu V_N A_P xi: as the last bonds holding a direction soften,
+  // lambda_min(K_P) -> 0 like mu while mu K_P^-1 xi, i.e. the force per unit displacement, stays bounded;
+  // P is degraded by 1 - alpha(d) (17)-(18) on top; and once they are broken the particle is flagged
+  // (no usable K^-1) and carries no stress. A damaged particle is therefore not stiffer than its intact
+  // family; following lambda_min of the damaged K_P drove the sub-step of a fracturing plate down
+  // 10-10^4 times (docs/stability.md, issue 8; test_pd_fracture "sub-step limit after fracture").
   const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
   const double rc = opt_.collision_radius_factor * opt_.dp;
   double vamax = 0.0;
@@ -511,6 +612,12 @@ double Model::elastic_dt(const std::uint8_t* only) const {
     const double G = shear_modulus(law_[i], mu_c_[i], beta_[i]);
     double M = std::fabs(kappa_[i] + 4.0 * G / 3.0);
     const double* F = &F_[9 * i];
+    // The stress the particle carries is (1 - alpha(d)) P(F) (17)-(18), so is its tangent. (The small-strain
+    // modulus above stays undegraded: it also bounds the stabilisation, whose coefficient is not degraded.)
+    const double deg = (opt_.stress_degradation && d_[i] > 0.0)
+                           ? 1.0 - (1.0 - std::exp(-opt_.degradation_a * std::pow(d_[i], opt_.degradation_m))) /
+                                       (1.0 - std::exp(-opt_.degradation_a))
+                           : 1.0;
     if (!kbad_[i] && m3::det(F) > 1e-3) {
       const double h = 1e-5;
       for (int k = 0; k < 3; ++k) {
@@ -521,7 +628,7 @@ double Model::elastic_dt(const std::uint8_t* only) const {
         Fm[4 * k] -= h;
         first_piola(law_[i], Fp, mu_c_[i], beta_[i], kappa_[i], Pp);
         first_piola(law_[i], Fm, mu_c_[i], beta_[i], kappa_[i], Pm);
-        M = std::max(M, std::fabs(Pp[4 * k] - Pm[4 * k]) / (2.0 * h));
+        M = std::max(M, deg * std::fabs(Pp[4 * k] - Pm[4 * k]) / (2.0 * h));
       }
     }
     const double c = std::sqrt(M / rho_[i]);

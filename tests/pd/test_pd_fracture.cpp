@@ -116,3 +116,85 @@ TEST_CASE("pre-notched plate under tension cracks from the notch tip; bonds neve
   CHECK(crack_front > tip + 10.0);        // the crack has run from the notch
   CHECK(max_offset < 4.0);                // along the notch plane (mode I)
 }
+
+TEST_CASE("sub-step limit after fracture: no collapse, and the fractured plate is stable at it", "[pd][fracture][substep]") {
+  // Issue 8: once bonds break, the elastic limit used to fall 10-3000x (docs/stability.md). A notched plate is
+  // pulled until it cracks, stepped at dt = stable_dt() throughout (Courant limit off); then the grips stop
+  // and the fractured, ringing plate is stepped on, undamped, at the same kind of step.
+  const int nx = 24, ny = 24, nz = 3;
+  const double y0 = 12.0, tip = 7.0;
+  MaterialParams mp;
+  mp.law = Law::NeoHookean;
+  mp.mu = 1.0;
+  mp.kappa = 3.0;
+  mp.rho = 1.0;
+  mp.s1 = 1.02;
+  mp.s2 = 1.04;
+  Options opt;
+  opt.courant = 1e9;  // the elastic limit alone
+  auto m = pdtest::make_box(nx, ny, nz, 1.0, opt, mp);
+  m.cut_bonds([&](const Vec3& a, const Vec3& b) {
+    if ((a[1] - y0) * (b[1] - y0) >= 0.0) return false;
+    const double t = (y0 - a[1]) / (b[1] - a[1]);
+    return a[0] + t * (b[0] - a[0]) < tip;
+  });
+  const double cP = std::sqrt(3.0 + 4.0 / 3.0);
+  double vg = 0.02 * cP;
+  m.set_prescribed(Shape::box({-1, -1, -1}, {nx + 1.0, 3.0, nz + 1.0}), [&vg](double, const Vec3&) { return Vec3{0, -vg, 0}; });
+  m.set_prescribed(Shape::box({-1, ny - 3.0, -1}, {nx + 1.0, ny + 1.0, nz + 1.0}),
+                   [&vg](double, const Vec3&) { return Vec3{0, vg, 0}; });
+  m.compute_forces();
+  const double dt0 = m.elastic_dt();
+  double dt_min = dt0, dmax = 0.0, vmax = 0.0;
+  long steps = 0;
+  auto speed_max = [&] {
+    double v2 = 0.0;
+    for (std::size_t k = 0; k < 3 * m.size(); k += 3) {
+      const double* v = m.velocities() + k;
+      v2 = std::max(v2, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    return std::sqrt(v2);
+  };
+  auto cracked_through = [&] {  // a damaged particle near the notch plane close to the far edge
+    for (std::size_t i = 0; i < m.size(); ++i)
+      if (m.damage()[i] > 0.3 && m.reference_positions()[3 * i] > nx - 4.0 &&
+          std::fabs(m.reference_positions()[3 * i + 1] - y0) < 3.0)
+        return true;
+    return false;
+  };
+  // phase 1: pull to a nominal strain 2 vg t / ny of 8 % (the crack runs across at about 3 %)
+  while (m.time() < 0.04 * ny / vg && steps < 20000) {
+    const double dt = m.stable_dt();
+    dt_min = std::min(dt_min, dt);
+    m.step(dt);
+    ++steps;
+  }
+  for (std::size_t i = 0; i < m.size(); ++i) dmax = std::max(dmax, m.damage()[i]);
+  INFO("phase 1: " << steps << " steps, t " << m.time() << ", dt0 " << dt0 << ", dt_min " << dt_min << ", max d " << dmax);
+  REQUIRE(cracked_through());
+  REQUIRE(dmax > 0.45);  // crack faces: about half of each family broken
+  // the limit stays within a small factor of the intact plate's (the tangent modulus at the stretches
+  // reached, s <= s2 = 1.04, accounts for a few per cent)
+  CHECK(dt_min > dt0 / 2.0);
+  // phase 2: grips hold, no damping; 3000 more steps at dt = stable_dt(). Nothing does work on the plate now
+  // and damage only dissipates, so the kinetic energy stays below the total energy it starts with; a step
+  // above the stable one grows it exponentially instead. (strain_energy() counts W(F) undegraded, so the
+  // total itself is not conserved once particles are damaged: the same run at a quarter of the step shows
+  // the same rise and fall.)
+  vg = 0.0;
+  const double e0 = m.kinetic_energy() + m.strain_energy() + m.stabilisation_energy();
+  double kmax = 0.0, dt2_min = 1e300;
+  for (int n = 0; n < 3000; ++n) {
+    const double dt = m.stable_dt();
+    dt2_min = std::min(dt2_min, dt);
+    m.step(dt);
+    kmax = std::max(kmax, m.kinetic_energy());
+    vmax = std::max(vmax, speed_max());
+    REQUIRE(std::isfinite(vmax));
+  }
+  INFO("phase 2: t " << m.time() << ", E0 " << e0 << ", KE max " << kmax << ", v max / c_P " << vmax / cP
+                     << ", dt min " << dt2_min);
+  CHECK(dt2_min > dt0 / 2.0);
+  CHECK(kmax < e0);
+  CHECK(vmax < 0.5 * cP);  // fragments snap back at a fraction of the wave speed
+}

@@ -70,9 +70,14 @@ inline void sym_eig(const double A[9], double lam[3], double Q[9]) {
       for (int r = p + 1; r < 3; ++r) {
         const double apr = a[p][r];
         if (apr == 0.0) continue;
-        const double theta = (a[r][r] - a[p][p]) / (2.0 * apr);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
-        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        // Rotation annihilating a[p][r]: theta = d / apr with d = (a_rr - a_pp) / 2,
+        // t = sgn(theta) / (|theta| + sqrt(theta^2 + 1)) = sgn(theta) |apr| / h with h = |d| + sqrt(d^2 + apr^2),
+        // c = 1 / sqrt(t^2 + 1) = h / sqrt(h^2 + apr^2), s = t c: two square roots and one division in
+        // sequence instead of two of each plus a third division (the Jacobi sweeps are latency-bound).
+        const double d = 0.5 * (a[r][r] - a[p][p]);
+        const double h = std::fabs(d) + std::sqrt(d * d + apr * apr);
+        const double inv = 1.0 / std::sqrt(h * h + apr * apr);
+        const double c = h * inv, s = (d >= 0 ? apr : -apr) * inv;
         for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, r)
           const double akp = a[k][p], akr = a[k][r];
           a[k][p] = c * akp - s * akr;

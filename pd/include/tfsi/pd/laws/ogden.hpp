@@ -10,15 +10,39 @@
 
 namespace tfsi::pd::laws {
 
+// x^e (x >= 0) for the exponent e = beta / 2 of (45): a square root and multiplications when 2 e is a
+// positive integer up to 16 (the clot's beta = 7: x^3.5 = x^3 sqrt(x), within a few ulp of std::pow and
+// 7 times faster), std::pow otherwise.
+inline double ogden_power(double x, double e) {
+  const double n2 = 2.0 * e;
+  if (n2 > 0.0 && n2 <= 16.0 && n2 == std::floor(n2)) {
+    const int n = static_cast<int>(n2);
+    double r = (n & 1) ? std::sqrt(x) : 1.0, p = x;
+    for (int k = n >> 1; k; k >>= 1) {
+      if (k & 1) r *= p;
+      p *= p;
+    }
+    return r;
+  }
+  return std::pow(x, e);
+}
+
 struct Ogden {
   static void pk1(const double F[9], double mu, double beta, double kappa, double P[9]) {
-    double b[9], lam2[3], Q[9], Finv[9];
+    double b[9], lam2[3], Q[9];
     m3::mul_abt(F, F, b);
     m3::sym_eig(b, lam2, Q);
+    pk1_from_eig(F, lam2, Q, mu, beta, kappa, P);
+  }
+  // pk1 given the eigen-decomposition b = F F^T = Q diag(lam2) Q^T (the model computes it for four
+  // particles at a time).
+  static void pk1_from_eig(const double F[9], const double lam2[3], const double Q[9], double mu, double beta,
+                           double kappa, double P[9]) {
+    double Finv[9];
     const double J = m3::inverse(F, Finv);
     const double Jm23 = std::pow(J, -2.0 / 3.0);
     double lbb[3];
-    for (int i = 0; i < 3; ++i) lbb[i] = std::pow(std::fmax(lam2[i] * Jm23, 0.0), 0.5 * beta);
+    for (int i = 0; i < 3; ++i) lbb[i] = ogden_power(std::fmax(lam2[i] * Jm23, 0.0), 0.5 * beta);
     const double mean = (lbb[0] + lbb[1] + lbb[2]) / 3.0;
     const double pv = 0.5 * kappa * (J * J - 1.0);
     double tau[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -39,7 +63,7 @@ struct Ogden {
     const double J = m3::det(F);
     const double Jm23 = std::pow(J, -2.0 / 3.0);
     double s = 0.0;
-    for (int i = 0; i < 3; ++i) s += std::pow(std::fmax(lam2[i] * Jm23, 0.0), 0.5 * beta);
+    for (int i = 0; i < 3; ++i) s += ogden_power(std::fmax(lam2[i] * Jm23, 0.0), 0.5 * beta);
     return mu / beta * (s - 3.0) + 0.5 * kappa * (0.5 * (J * J - 1.0) - std::log(J));
   }
 };
