@@ -198,8 +198,8 @@ def yaml_vec(v):
     return "[" + ", ".join(f"{x:.10g}" for x in v) + "]"
 
 
-def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interval, solid_force="slip",
-                stabilisation_scale=1.0):
+def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interval, solid_force="auto",
+                stabilisation_scale=None):
     bx = GEOMETRY[geometry]["beam_x"]
     foot = -3 * dp  # one horizon (3 d_p) of clamped particles below the floor, outside the fluid mesh
     body = f"""  - name: beam
@@ -210,11 +210,12 @@ def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interv
         body += f"""    clamp: {{type: box, min: {yaml_vec([bx[0], foot, BEAM_Z[0]])}, max: {yaml_vec([bx[1], 0.0, BEAM_Z[1]])}}}
     material: {{law: neo_hookean, mu: {G:.10g}, kappa: {K:.10g}, rho: {RHO_S}}}
 """
+    stab = "" if stabilisation_scale is None else f", stabilisation_scale: {stabilisation_scale}"
     fc.write(path, f"""version: 1
 run: {{name: {name}, output_dir: output, output_interval: {output_interval}, progress: plain}}
 fluid: {{rho: {RHO_F}}}
 particles: {{spacing: {dp}, horizon_ratio: 3}}
-pd: {{damping: {damping}, stabilisation_scale: {stabilisation_scale}}}
+pd: {{damping: {damping}{stab}}}
 coupling: {{solid_force: {solid_force}}}
 forcing: {{ramp: {{start: {ts}, duration: {ramp}}}, sharpening: {{type: power, exponent: 1.2}}}}
 diagnostics: {{reference_velocity: {U_PEAK}, reference_area: {(BEAM_Y[1] - BEAM_Y[0]) * (BEAM_Z[1] - BEAM_Z[0]):.10g}}}
@@ -260,11 +261,11 @@ def run_one(a, dp, ts):
     name = f"beam_{short}_d{tag}_ts{ts:g}".replace(".", "p")
     if a.kind != "deformable":
         name += "_" + a.kind
-    if a.solid_force != "slip":
+    if a.solid_force != "auto":
         name += "_" + a.solid_force
     if a.gmax is not None:
         name += f"_g{a.gmax:g}".replace(".", "p")
-    if a.stabilisation_scale != 1.0:
+    if a.stabilisation_scale is not None:
         name += f"_s{a.stabilisation_scale:g}".replace(".", "p")
     src = os.path.join(a.out, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -347,19 +348,18 @@ def main():
     ap.add_argument("--t-end", type=float, default=6.0)
     ap.add_argument("--dt", type=float, default=1e-3)
     ap.add_argument("--output-interval", type=float, default=0.02)
-    ap.add_argument("--stabilisation-scale", type=float, default=1.0,
-                    help="pd.stabilisation_scale (docs/pd.md, 'Stabilisation and bending')")
+    ap.add_argument("--stabilisation-scale", type=float, default=None,
+                    help="pd.stabilisation_scale (default: the engine's, 1/3; docs/pd.md, 'Stabilisation and bending')")
     ap.add_argument("--damping", type=float, default=10.0,
                     help="pd.damping theta [1/s]: the paper's gamma = 0.005 (Section 2.5) at its dt = 1e-3 s, "
                          "theta = 2 gamma / dt (22)")
     ap.add_argument("--geometry", choices=sorted(GEOMETRY), default="solids4foam")
     ap.add_argument("--kind", choices=["deformable", "static"], default="deformable",
                     help="static: the beam as a rigid obstacle (fluid only)")
-    ap.add_argument("--solid-force", choices=["slip", "reaction"], default="slip",
-                    help="coupling.solid_force: the particle force (32) from the forced fluid velocity (slip) or "
-                         "minus the direct forcing (reaction, docs/architecture.md 'Forcing')")
+    ap.add_argument("--solid-force", choices=["auto", "slip", "reaction"], default="auto",
+                    help="coupling.solid_force (default auto: reaction for the deformable beam, with gMax 0.9)")
     ap.add_argument("--gmax", type=float, default=None,
-                    help="gMax of the tfsiDirectForcing fvOption (cap of g in g/(1 - g); default 1 - 1e-6)")
+                    help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "beam"))
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--setup-only", action="store_true", help="write the cases and configs, run nothing")

@@ -22,6 +22,7 @@ usage: tobin.py [--ka 60e3] [--flow ramp] [--dp 0.5e-3] [--n 16] [--t-end 1.0] [
 """
 import argparse
 import json
+import re
 import math
 import os
 import shutil
@@ -36,6 +37,11 @@ import foamcase as fc  # noqa: E402
 D = 12.7e-3
 R = D / 2
 X0, X1 = -D, 3 * D          # tube ends
+# Collision radius r_c / d_p of (50). The paper's 0.55 lets a particle pass between the anchors: they sit on
+# the particle lattice, and the gap at the centre of a lattice face is 0.707 d_p (0.866 d_p at a cell centre);
+# with the reaction force the detached coarse clot went through the upper wall at t = 0.07 s. 0.9 closes the gaps
+# (and stays below the d_p spacing of an adhering particle to its nearest anchor, so nothing overlaps at t = 0).
+COLLISION_RADIUS = 0.9
 L_CLOT, H_CLOT = 14.2e-3, 2.5e-3
 R_CUT = (L_CLOT ** 2 / 4 + H_CLOT ** 2) / (2 * H_CLOT)  # radius of the cross cylinder (chord L, height H)
 NU, RHO = 1e-6, 1000.0
@@ -155,19 +161,20 @@ SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0}"
 X_SPLIT = 4.82e-3
 
 
-def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="slip",
-                stab_scale=1.0, region_anchors=True):
-    # Anchors along the lower half of the tube from just upstream of the clot to the outlet: the clot
-    # adheres there and, once detached, slides along it (the upper half is out of its reach at these flow
-    # rates; drop `region` to anchor the whole wall).
+def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
+                stab_scale=None, region_anchors=True):
+    # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
+    # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
+    # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
     region = (f"    region: {{type: box, min: [{-3 * dp - 1e-3}, {-R - 4 * dp}, {-R - 4 * dp}], "
-              f"max: [{X1}, {R + 4 * dp}, {-0.2 * R}]}}\n") if region_anchors else ""
+              f"max: [{X1}, {R + 4 * dp}, {R + 4 * dp}]}}\n") if region_anchors else ""
+    stab = "" if stab_scale is None else f", stabilisation_scale: {stab_scale}"
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
 version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
-pd: {{damping: 0, courant: 0.01, collision_radius: 0.55, stability: {stability}, stabilisation_scale: {stab_scale}}}
+pd: {{damping: 0, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}}}
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
 walls:
   - name: tube
@@ -265,9 +272,9 @@ def lift_off(run_dir, name, dp):
 
 def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
-    if a.solid_force != "slip":
+    if a.solid_force != "auto":
         tag += f"_{a.solid_force}"
-    if a.stabilisation_scale != 1.0:
+    if a.stabilisation_scale is not None:
         tag += f"_s{a.stabilisation_scale:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
@@ -309,6 +316,13 @@ def run_one(a, ka, flow):
         summary = dict(detach_time=float(d["time"][hit[0]]) if len(hit) else -1.0, particles=int(d["particles"][0]),
                        steps=len(d), surface_damage_final=float(d["surface_damage"][-1]))
     t_det = summary["detach_time"]
+    # The engine's per-step cost split (printed at the stop and by the guards): fluid / transfer / PD / other.
+    cost = None
+    for line in open(os.path.join(run_dir, "log.tfsi")):
+        m = re.search(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation "
+                      r"([\d.eE+-]+) ms, PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", line)
+        if m:
+            cost = [float(v) for v in m.groups()]
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)
     x_lift, t_lift, regions = lift_off(run_dir, name, a.dp)
@@ -317,7 +331,8 @@ def run_one(a, ka, flow):
                 dg_final=summary["surface_damage_final"], wall_s=wall, cores=a.np_fluid + a.np_engine,
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
-                r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, hetero=a.hetero)
+                r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, hetero=a.hetero,
+                cost=cost)
 
 
 def plot(rows, prefix):
@@ -374,10 +389,12 @@ def main():
     ap.add_argument("--output-interval", type=float, default=0.02)
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--np-engine", type=int, default=1)
-    ap.add_argument("--solid-force", choices=["slip", "reaction"], default="slip",
-                    help="coupling.solid_force (docs/architecture.md); reaction needs --gmax 0.9")
-    ap.add_argument("--stabilisation-scale", type=float, default=1.0, help="pd.stabilisation_scale (docs/pd.md)")
-    ap.add_argument("--gmax", type=float, default=None, help="gMax of the forcing fvOption (default 1 - 1e-6)")
+    ap.add_argument("--solid-force", choices=["auto", "slip", "reaction"], default="auto",
+                    help="coupling.solid_force (default auto: reaction for the deformable clot; docs/architecture.md)")
+    ap.add_argument("--stabilisation-scale", type=float, default=None,
+                    help="pd.stabilisation_scale (default: the engine's, 1/3; docs/pd.md)")
+    ap.add_argument("--gmax", type=float, default=None,
+                    help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
     ap.add_argument("--demo", action="store_true",
@@ -412,6 +429,14 @@ def main():
                   f"{r['cores']:5d}", flush=True)
     if not rows:
         return
+    print("# per-step cost split, engine rank 0 (ms): fluid = waiting for the fluid's step (its solve and its side of"
+          "\n# the exchange), transfer = F, F', B', B, the force (32), sends and regroups, PD = the sub-cycled PD solve;"
+          "\n# the paper's bar: PD / CFD < 0.5")
+    print(f"{'case':22s} {'fluid':>8s} {'transfer':>8s} {'PD':>8s} {'other':>8s} {'PD/fluid':>8s}")
+    for r in rows:
+        if r["cost"]:
+            f, x, pd_, o = r["cost"]
+            print(f"{r['name']:22s} {f:8.3g} {x:8.3g} {pd_:8.3g} {o:8.3g} {pd_ / max(f, 1e-12):8.2f}")
     for r in rows:
         if r["regions"]:
             print(f"{r['name']}: particles per region (0: body, 1: regions[0]) at start {r['regions'].get('start')}, "

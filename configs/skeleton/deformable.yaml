@@ -8,6 +8,10 @@ run:
   output_dir: output
 coupling:
   active_margin: 0.05         # two CFD cells of 0.025 m
+  # slip, not the default reaction (auto): on this one-cell-thick 2D mesh the reaction force lets a free body
+  # drift out of the plane (z), which the mesh cannot resist (docs/architecture.md, "Current limits"); the
+  # slip force keeps it in plane and makes the engine-rank comparison exact (tests/integration).
+  solid_force: slip
 fluid:
   rho: 1000
 particles:

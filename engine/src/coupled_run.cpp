@@ -64,9 +64,19 @@ class EngineRun {
     const auto wall0 = std::chrono::steady_clock::now();
     auto last_print = wall0;
     const long step0 = step;
+    step0_ = step0;
     double t = hello_.start_time;
+    using clock = std::chrono::steady_clock;
+    auto lap = [](clock::time_point& t0) {
+      const auto t1 = clock::now();
+      const double d = std::chrono::duration<double>(t1 - t0).count();
+      t0 = t1;
+      return d;
+    };
     while (true) {
+      auto t0 = clock::now();
       const cpl::StepHeader h = receive_velocity();
+      cost_.wait += lap(t0);  // the fluid's step (its solve and its side of the exchange)
       const bool stop = static_cast<cpl::Command>(static_cast<int>(h.command)) == cpl::Command::stop;
       // OpenFOAM has just written this time: the engine's state is of the same instant (before the forces
       // of this step touch the reaction-force history), so this is where a restart can pick up.
@@ -74,15 +84,19 @@ class EngineRun {
       // Diagnostics of the fluid state at h.time: the fluid's forcing (in h) and the hydrodynamic force (32)
       // on the particles, from the velocities just received (a stop message carries none).
       const Forces forces = stop ? Forces(cfg_.bodies.size()) : hydrodynamic_forces(h.dt);
+      cost_.transfer += lap(t0);  // F, F' (41) and the force (32)
       if (!stop) check_inside_fluid(step, h.time);
       log_row(step, h.time, stop ? 0.0 : h.dt, h, forces);
+      cost_.other += lap(t0);
       if (stop) {
         acknowledge_stop();
         write_output(h.time, step, /*final_output=*/true);
         write_summary(step, h, wall0);
-        if (rank_ == 0)
+        print_cost(step);
+        if (rank_ == 0) {
           std::printf("[tfsi engine] stop received at t = %g s after %ld steps; output in %s\n", h.time, step,
                       cfg_.run.output_dir.c_str());
+        }
         return 0;
       }
       t = h.time;
@@ -92,20 +106,26 @@ class EngineRun {
                                  " at step " + std::to_string(step) + ", t = " + std::to_string(t) + " s");
       // Advance the solid from t to t + dt (prescribed motion: no PD solve), then B' and B, eqs. (40), (37).
       advance_prescribed(cloud_, cfg_.bodies, t, dt);
+      cost_.other += lap(t0);
       last_subcycles_ = advance_pd(t, dt);  // uses up_ from hydrodynamic_forces at time t
+      cost_.pd += lap(t0);
       check_substeps(step + 1, t + dt);
       refresh_solid();
       track_detachment(t + dt);
       check_finite(step + 1, t + dt);
       check_kinetic_energy(step + 1, t + dt);
       const int regroup_here = (regroup_every_step_ || !inside_announced()) ? 1 : 0;
+      cost_.other += lap(t0);
       // Static scene: the fields of the first answer hold for the whole run; the fluid does not wait for more.
       if (!static_solid_ || step == step0) send_solid(regroup_here);
+      cost_.transfer += lap(t0);  // B', B (40), (37) and the send
       ++step;
       write_output(t + dt, step);
+      cost_.other += lap(t0);
       int regroup_any = 0;
       MPI_Allreduce(&regroup_here, &regroup_any, 1, MPI_INT, MPI_MAX, app_);
       if (regroup_any) regroup();
+      cost_.transfer += lap(t0);
 
       const auto now = std::chrono::steady_clock::now();
       if (rank_ == 0 && cfg_.run.progress != config::ProgressMode::Off &&
@@ -274,7 +294,8 @@ class EngineRun {
     transfer_.coverage(solid_.x.data() + 3 * n0, n, coverage_.data());
     long bad = -1;
     for (std::size_t k = 0; k < n && bad < 0; ++k)
-      if (!m.is_prescribed(pd_index_[k]) && coverage_[k] <= 0.0) bad = static_cast<long>(k);
+      if (!m.is_prescribed(pd_index_[k]) && coverage_[k] <= 0.0 && !inside_some_cell(&solid_.x[3 * (n0 + k)]))
+        bad = static_cast<long>(k);
     char buf[512] = "";
     if (bad >= 0) {
       const std::size_t q = n0 + static_cast<std::size_t>(bad);
@@ -285,6 +306,26 @@ class EngineRun {
                     solid_.x[3 * q + 1], solid_.x[3 * q + 2], step, t);
     }
     fail_collectively(bad >= 0, buf, t, step, 7);
+  }
+
+  // Is x inside the bounding box of a fluid cell this rank received? Only asked for a particle on no pMesh
+  // voxel: it may sit in a hole of the pMesh (a voxel whose cell-box fraction fell below the rule's threshold
+  // inside the fluid, docs/interp.md) rather than outside the domain. Brute force: rare.
+  bool inside_some_cell(const double* x) {
+    for (const FluidCells& c : cells_)
+      for (std::size_t i = 0; i < c.size(); ++i)
+        if (x[0] >= c.bb_min[3 * i] && x[0] <= c.bb_max[3 * i] && x[1] >= c.bb_min[3 * i + 1] &&
+            x[1] <= c.bb_max[3 * i + 1] && x[2] >= c.bb_min[3 * i + 2] && x[2] <= c.bb_max[3 * i + 2]) {
+          if (!warned_hole_) {
+            warned_hole_ = true;
+            std::printf("[tfsi engine] warning: a particle at (%.6g, %.6g, %.6g) m lies on no pMesh voxel but inside "
+                        "fluid cells (a hole of the pMesh; it sees no fluid there); reported once\n",
+                        x[0], x[1], x[2]);
+            std::fflush(stdout);
+          }
+          return true;
+        }
+    return false;
   }
 
   // Run-time guard: more PD sub-steps per fluid step than pd.max_substeps (a stiffening or runaway body).
@@ -298,6 +339,17 @@ class EngineRun {
     fail_collectively(true, buf, t, step, 6);
   }
 
+  // The per-step cost split of engine rank 0 (the paper's PD/CFD ratio is PD / fluid here).
+  void print_cost(long step) const {
+    if (rank_ != 0) return;
+    const double n = std::max<double>(1.0, static_cast<double>(step - step0_));
+    std::printf("[tfsi engine] cost per step (engine rank 0): fluid %.3g ms, exchange + interpolation %.3g ms, "
+                "PD %.3g ms, other %.3g ms; PD / fluid = %.2f\n",
+                1e3 * cost_.wait / n, 1e3 * cost_.transfer / n, 1e3 * cost_.pd / n, 1e3 * cost_.other / n,
+                cost_.pd / std::max(cost_.wait, 1e-12));
+    std::fflush(stdout);
+  }
+
   // Ends the job from every engine rank consistently: if any rank failed, all write a last particle output,
   // then the first failing rank aborts the whole job (both programs) with its message.
   void fail_collectively(bool failed, const char* message, double t, long step, int code) {
@@ -305,6 +357,7 @@ class EngineRun {
     MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, app_);
     if (first == size_) return;
     write_output(t, step, /*final_output=*/true);
+    print_cost(step);
     MPI_Barrier(app_);
     if (rank_ == first) cpl::abort_job(side, message, code);
     MPI_Barrier(app_);  // the abort ends this rank too
@@ -993,10 +1046,12 @@ class EngineRun {
                   "  \"particles\": %zu,\n  \"steps\": %ld,\n  \"end_time\": %.12g,\n  \"regroups\": %d,\n"
                   "  \"solid_slip_final\": %.12g,\n  \"solid_cells\": %.0f,\n  \"outputs\": %zu,\n"
                   "  \"surface_damage_final\": %.8g,\n  \"detach_time\": %.8g,\n  \"max_damage_final\": %.8g,\n"
-                  "  \"wall_s\": %.3f\n}\n",
+                  "  \"cost_fluid_s\": %.4f,\n  \"cost_transfer_s\": %.4f,\n  \"cost_pd_s\": %.4f,\n"
+                  "  \"cost_other_s\": %.4f,\n  \"wall_s\": %.3f\n}\n",
                   cfg_.run.name.c_str(), n_fluid_, size_, totals_.cells, totals_.volume, exchanged_total_,
                   n_particles_global_, steps, h.time, regroups_, h.solid_slip, h.solid_cells,
-                  writer_->outputs_written(), clot_dg_, clot_detach_time_, max_damage_, wall);
+                  writer_->outputs_written(), clot_dg_, clot_detach_time_, max_damage_, cost_.wait, cost_.transfer,
+                  cost_.pd, cost_.other, wall);
     js << buf;
   }
 
@@ -1037,7 +1092,14 @@ class EngineRun {
   std::unique_ptr<output::ParticleWriter> writer_;
   std::ofstream csv_;                 // rank 0: <name>_coupling.csv
   bool restart_ = false;
-  bool static_solid_ = false;         // every body static: only the first step is answered (EngineHello)
+  bool static_solid_ = false;
+  bool warned_hole_ = false;
+  // Engine rank 0's wall time per phase of the loop (docs/architecture.md, "Cost split"): waiting for the
+  // fluid's step, transfer (F, F', B', B, the force (32), sends, regroups), the PD solve, the rest.
+  struct Cost {
+    double wait = 0, transfer = 0, pd = 0, other = 0;
+  } cost_;
+  long step0_ = 0;                    // the first step of this run (a restart's checkpoint step)          // a particle was found in a pMesh hole (warned once)         // every body static: only the first step is answered (EngineHello)
   double pd_mass_ = 0;                // total mass of the deformable bodies
   std::vector<double> ke_history_;    // their kinetic energy over the last fluid steps (guard)
   double next_checkpoint_ = -1;       // next checkpoint time (-1: not yet set)

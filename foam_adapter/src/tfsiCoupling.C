@@ -1,4 +1,5 @@
 #include "tfsiCoupling.H"
+#include "tfsiAdapterState.H"
 #include "addToRunTimeSelectionTable.H"
 #include "Pstream.H"
 
@@ -50,6 +51,13 @@ Foam::volScalarField& storeScalar(const Foam::fvMesh& mesh, const Foam::word& na
 }
 
 } // namespace
+
+
+int& tfsi::adapter::solidForceMode()
+{
+    static int mode = -1;
+    return mode;
+}
 
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
@@ -178,6 +186,7 @@ void Foam::functionObjects::tfsiCoupling::connect()
     sharpeningThreshold_ = engine.sharpening_threshold;
     timeout_ = engine.timeout_s;
     reactionForce_ = engine.solid_force == 1;
+    tfsi::adapter::solidForceMode() = engine.solid_force;
     staticSolid_ = engine.static_solid == 1;
 
     Info<< "tfsiCoupling: connected to engine run '" << engine.run_name << "' on " << nEngineRanks_

@@ -1,4 +1,5 @@
 #include "tfsiDirectForcing.H"
+#include "tfsiAdapterState.H"
 #include "fvMatrices.H"
 #include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
@@ -22,7 +23,7 @@ Foam::fv::tfsiDirectForcing::tfsiDirectForcing
 )
 :
     option(name, modelType, dict, mesh),
-    gMax_(1 - 1e-6)
+    gMax_(-1)
 {
     read(dict);
     fieldNames_ = coeffs_.lookupOrDefault<wordList>("fields", wordList(1, word("U")));
@@ -51,11 +52,14 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     // Eq. (35) through the assembled row: c = g/(1-g) A_P V (see the class description).
     const scalarField A(eqn.A()().primitiveField());
     const scalarField& V = mesh_.V();
+    // gMax not given: 1 - 1e-6 (the solid holds the fluid to ~1e-6 of the slip) with the slip force; 0.9 with
+    // the reaction force, where a higher cap makes the interior pressure of a deforming body a growing mode.
+    const scalar gMax = gMax_ > 0 ? gMax_ : (tfsi::adapter::solidForceMode() == 1 ? 0.9 : 1 - 1e-6);
     scalarField& diag = eqn.diag();
     vectorField& source = eqn.source();
     forAll(g, i)
     {
-        const scalar gi = min(g[i], gMax_);
+        const scalar gi = min(g[i], gMax);
         cOut[i] = 0;
         if (gi <= 0) continue;
         const scalar c = gi/(1 - gi)*A[i]*V[i];
@@ -70,8 +74,8 @@ bool Foam::fv::tfsiDirectForcing::read(const dictionary& dict)
 {
     if (option::read(dict))
     {
-        gMax_ = coeffs_.lookupOrDefault<scalar>("gMax", 1 - 1e-6);
-        if (gMax_ <= 0 || gMax_ >= 1)
+        gMax_ = coeffs_.lookupOrDefault<scalar>("gMax", -1);  // -1: chosen by the solid force mode
+        if (coeffs_.found("gMax") && (gMax_ <= 0 || gMax_ >= 1))
         {
             FatalIOErrorInFunction(coeffs_)
                 << "gMax = " << gMax_ << " must lie in (0, 1)" << exit(FatalIOError);

@@ -25,7 +25,8 @@ Usage
         type            tfsiDirectForcing;
         libs            ("libtfsiFoamAdapter.so");
         fields          (U);        // default (U)
-        gMax            0.999999;   // cap of g in the coefficient g/(1-g) (default 1 - 1e-6)
+        gMax            0.999999;   // cap of g in the coefficient g/(1-g); default 1 - 1e-6 with
+                                    // coupling.solid_force slip, 0.9 with reaction
     }
     \endverbatim
 

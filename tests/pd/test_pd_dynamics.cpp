@@ -85,12 +85,14 @@ TEST_CASE("stabilisation: a zero-energy mode grows without T_s and stays bounded
   // correspondence forces (8) vanish there: a zero-energy mode.
   const int nb = 16;
   const MaterialParams mp = nh(1.0, 10.0);
-  double amp[2] = {0, 0}, amp_max[2] = {0, 0};
+  // s = 0: no T_s; 1: the paper's coefficient; 2: a third of it (the engine's default pd.stabilisation_scale).
+  double amp[3] = {0, 0, 0}, amp_max[3] = {0, 0, 0};
   const double v0 = 1e-3;
   double T = 0.0;
-  for (int s = 0; s < 2; ++s) {
+  for (int s = 0; s < 3; ++s) {
     Options opt;
-    opt.stabilise = s == 1;
+    opt.stabilise = s >= 1;
+    opt.stabilisation_scale = s == 2 ? 0.333 : 1.0;
     auto m = pdtest::make_box(nb, nb, nb, 1.0, opt, mp);
     const double* x = m.reference_positions();
     double* v = m.velocities_mut();
@@ -116,9 +118,11 @@ TEST_CASE("stabilisation: a zero-energy mode grows without T_s and stays bounded
     }
     T = nsteps * dt;
   }
-  INFO("no T_s: amplitude " << amp[0] << " (v0 T = " << v0 * T << "); with T_s: max " << amp_max[1]);
+  INFO("no T_s: amplitude " << amp[0] << " (v0 T = " << v0 * T << "); with T_s: max " << amp_max[1]
+                             << ", with T_s / 3: max " << amp_max[2]);
   CHECK(amp[0] > 0.9 * v0 * T);      // grows linearly, unresisted
   CHECK(amp_max[1] < 0.05 * v0 * T);  // bounded oscillation
+  CHECK(amp_max[2] < 0.05 * v0 * T);  // still bounded with a third of the coefficient
 }
 
 TEST_CASE("advance sub-cycles against the Courant and elastic limits; prescribed cosine motion", "[pd][verlet]") {

@@ -169,7 +169,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
 
   const YAML::Node coupling = r["coupling"];
   c.coupling.timeout_s = coupling["timeout_s"].as<double>();
-  c.coupling.reaction_force = coupling["solid_force"].as<std::string>() == "reaction";
+  const std::string solid_force = coupling["solid_force"].as<std::string>();
+  c.coupling.reaction_force = solid_force == "reaction";  // "auto" is resolved once the bodies are known
   c.coupling.active_margin_derived = !coupling["active_margin"];
   c.coupling.active_margin =
       c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
@@ -222,6 +223,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
     }
     c.bodies.push_back(std::move(body));
   }
+  if (solid_force == "auto")
+    for (const auto& b : c.bodies) c.coupling.reaction_force = c.coupling.reaction_force || b.kind == BodyKind::Deformable;
   for (const auto& w : r["walls"]) {
     WallSpec wall;
     wall.name = w["name"].as<std::string>();

@@ -159,7 +159,7 @@ struct PdSection {
   double collision_radius = 0.55;  // r_c / d_p of (50)
   double stability = 0.25;         // safety factor of the elastic sub-step limit
   int max_substeps = 100000;       // run-time guard on the sub-steps per fluid step
-  double stabilisation_scale = 1;  // factor on the stabilisation coefficient of (12)
+  double stabilisation_scale = 0.333;  // factor on the stabilisation coefficient of (12)
 };
 
 // Force diagnostics; Cd and Cl (43) when both reference values are given.
