@@ -73,8 +73,10 @@ def coupled_variations():
 
 
 # coupling modes: (label, yaml overrides, gMax of the tfsiDirectForcing fvOption or None for its default)
-MODES = [("slip", {}, None),
-         ("reaction gMax 0.9", {"coupling.solid_force": "reaction"}, 0.9)]
+# "default": coupling.solid_force auto (= reaction for the deformable block) with the fvOption's own gMax (0.9 in
+# that mode) and pd.stabilisation_scale 0.333: what a config that names neither gets.
+MODES = [("slip", {"coupling.solid_force": "slip"}, None),
+         ("default (reaction, gMax 0.9)", {"coupling.solid_force": "auto"}, None)]
 REACTION = {"coupling.solid_force": "reaction"}
 # (parameter, value, yaml overrides, controlDict entries, gMax): the stiff interior-pressure mode of
 # docs/architecture.md ("The force on deformable particles") and what does or does not cure it

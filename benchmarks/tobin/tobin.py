@@ -157,7 +157,9 @@ boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uni
 # Fig. 14: the soft, non-adhering trailing region (blue). The paper sets the stiff region's k_a = 200 kPa "such
 # that the area averaged k_a ~ 60 kPa": the stiff region holds 30 % of the wall footprint, which on this
 # geometry is x < 4.82 mm (footprint area fraction integrated on the tube wall).
-SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0}"
+# collision_stiffness: the paper's k_b = 100 kappa_c of the clot (1 MPa); the default 100 kappa of the soft
+# region itself (200 kPa) let its particles be pressed through the anchor layer at 5 L/min.
+SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0, collision_stiffness: 1.0e6}"
 X_SPLIT = 4.82e-3
 
 
