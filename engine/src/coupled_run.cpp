@@ -308,6 +308,38 @@ class EngineRun {
     fail_collectively(bad >= 0, buf, t, step, 7);
   }
 
+  // coupling.active_margin must be at least the size of the largest fluid cell that overlaps a body: the pMesh
+  // voxels of such a cell's box are only complete (and B's denominator exact) if its neighbours were sent too.
+  // Warns once, naming both sizes; the run goes on.
+  void check_active_margin() {
+    if (warned_margin_) return;
+    const std::vector<Box> bodies = body_boxes(solid_, 0.0, cfg_.bodies.size());
+    double largest = 0.0;
+    for (const FluidCells& c : cells_)
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        bool touches = false;
+        for (const Box& b : bodies) {
+          if (!b.valid) continue;
+          bool in = true;
+          for (int k = 0; k < 3; ++k)
+            in = in && c.bb_max[3 * i + k] >= b.min[k] && c.bb_min[3 * i + k] <= b.max[k];
+          touches = touches || in;
+        }
+        if (!touches) continue;
+        for (int k = 0; k < 3; ++k) largest = std::max(largest, c.bb_max[3 * i + k] - c.bb_min[3 * i + k]);
+      }
+    double global = 0.0;
+    MPI_Allreduce(&largest, &global, 1, MPI_DOUBLE, MPI_MAX, app_);
+    if (global > cfg_.coupling.active_margin * (1 + 1e-9)) {
+      warned_margin_ = true;
+      if (rank_ == 0)
+        std::printf("[tfsi engine] warning: coupling.active_margin = %g m is smaller than the largest fluid cell "
+                    "overlapping a body (%g m along an axis): the cells around it are not exchanged, so its pMesh "
+                    "voxels and alpha_s can be incomplete; set coupling.active_margin >= %g\n",
+                    cfg_.coupling.active_margin, global, global);
+    }
+  }
+
   // Is x inside the bounding box of a fluid cell this rank received? Only asked for a particle on no pMesh
   // voxel: it may sit in a hole of the pMesh (a voxel whose cell-box fraction fell below the rule's threshold
   // inside the fluid, docs/interp.md) rather than outside the domain. Brute force: rare.
@@ -844,6 +876,7 @@ class EngineRun {
       exchanged += static_cast<long>(n);
     }
     MPI_Allreduce(&exchanged, &exchanged_total_, 1, MPI_LONG, MPI_SUM, app_);
+    check_active_margin();
     transfer_.rebuild(cells_, cfg_.particles.spacing);
     ++regroups_;
     if (rank_ == 0)
@@ -1094,6 +1127,7 @@ class EngineRun {
   bool restart_ = false;
   bool static_solid_ = false;
   bool warned_hole_ = false;
+  bool warned_margin_ = false;        // coupling.active_margin below the largest cell at a body (warned once)
   // Engine rank 0's wall time per phase of the loop (docs/architecture.md, "Cost split"): waiting for the
   // fluid's step, transfer (F, F', B', B, the force (32), sends, regroups), the PD solve, the rest.
   struct Cost {

@@ -128,6 +128,8 @@ def scenario_run(tfsi, work, nf, nm, regroup_every_step=False):
               f"N={nf} M={nm}: displacement at t = 0.5 s is u_s t = (0.05, 0.025, 0) m")
         ids = np.sort(last["id"][:])
         check(np.array_equal(ids, np.arange(64)), f"N={nf} M={nm}: particle ids 0..63 once each")
+    check("coupling.active_margin =" not in open(os.path.join(out, "log.tfsi")).read(),
+          f"N={nf} M={nm}: no active-margin warning with the default margin (2 d_p = 2 cells)")
     xdmf = open(os.path.join(out, "output", "skeleton.xdmf")).read()
     check(xdmf.count("<Grid") >= 7, f"N={nf} M={nm}: XDMF sidecar lists the output times")
     return out
@@ -381,6 +383,16 @@ def scenario_guards(tfsi, work):
     fv = os.path.join(unstable_case, "constant", "fvOptions")
     text = open(fv).read()
     open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.99;"))
+    # A margin below the cell size is a warning (naming both sizes), not a failure.
+    small = yaml.safe_load(open(CONFIG))
+    small["coupling"] = dict(small.get("coupling") or {}, active_margin=0.005)
+    path = os.path.join(work, "small_margin.yaml")
+    os.makedirs(work, exist_ok=True)
+    yaml.safe_dump(small, open(path, "w"))
+    p, wall = launch(tfsi, os.path.join(work, "small_margin"), 1, 1, config=path)
+    log = open(os.path.join(work, "small_margin", "log.tfsi")).read()
+    check(p.returncode == 0 and "coupling.active_margin = 0.005 m is smaller than the largest fluid cell" in log
+          and "0.025 m" in log, "a margin below the cell size runs with a warning naming both sizes")
     for name, (change, reason) in cases.items():
         cfg = dict(base, **change)
         cfg["run"] = dict(base["run"], name=name)
