@@ -164,13 +164,15 @@ X_SPLIT = 4.82e-3
 
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
-                stab_scale=None, region_anchors=True):
+                stab_scale=None, region_anchors=True, anchor_layers=None):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
     region = (f"    region: {{type: box, min: [{-3 * dp - 1e-3}, {-R - 4 * dp}, {-R - 4 * dp}], "
               f"max: [{X1}, {R + 4 * dp}, {R + 4 * dp}]}}\n") if region_anchors else ""
     stab = "" if stab_scale is None else f", stabilisation_scale: {stab_scale}"
+    # Anchor layer thickness (default: the horizon, 3 layers); the paper's Fig. 10(a) may show a single layer.
+    thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
 version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
@@ -181,7 +183,7 @@ coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
 walls:
   - name: tube
     fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}
-{region}bodies:
+{thick}{region}bodies:
   - name: clot
     kind: deformable
     shape:
@@ -278,6 +280,8 @@ def run_one(a, ka, flow):
         tag += f"_{a.solid_force}"
     if a.stabilisation_scale is not None:
         tag += f"_s{a.stabilisation_scale:g}".replace(".", "p")
+    if a.anchor_layers is not None:
+        tag += f"_al{a.anchor_layers:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -288,7 +292,7 @@ def run_one(a, ka, flow):
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
-                a.solid_force, a.stabilisation_scale)
+                a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -397,6 +401,8 @@ def main():
                     help="pd.stabilisation_scale (default: the engine's, 1/3; docs/pd.md)")
     ap.add_argument("--gmax", type=float, default=None,
                     help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
+    ap.add_argument("--anchor-layers", type=float, default=None,
+                    help="thickness of the wall anchor layer in d_p (default: the horizon, 3 layers)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
     ap.add_argument("--demo", action="store_true",
