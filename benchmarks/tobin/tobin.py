@@ -164,7 +164,7 @@ X_SPLIT = 4.82e-3
 
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
-                stab_scale=None, region_anchors=True, anchor_layers=None):
+                stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -178,7 +178,7 @@ version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
-pd: {{damping: 0, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}}}
+pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}}}
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
 walls:
   - name: tube
@@ -282,6 +282,8 @@ def run_one(a, ka, flow):
         tag += f"_s{a.stabilisation_scale:g}".replace(".", "p")
     if a.anchor_layers is not None:
         tag += f"_al{a.anchor_layers:g}".replace(".", "p")
+    if a.damping:
+        tag += f"_d{a.damping:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -292,7 +294,7 @@ def run_one(a, ka, flow):
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
-                a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers)
+                a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -401,6 +403,7 @@ def main():
                     help="pd.stabilisation_scale (default: the engine's, 1/3; docs/pd.md)")
     ap.add_argument("--gmax", type=float, default=None,
                     help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
+    ap.add_argument("--damping", type=float, default=0.0, help="pd.damping theta [1/s] (the paper's gamma = theta dt / 2)")
     ap.add_argument("--anchor-layers", type=float, default=None,
                     help="thickness of the wall anchor layer in d_p (default: the horizon, 3 layers)")
     ap.add_argument("--hetero", action="store_true",
