@@ -63,6 +63,14 @@ def skeleton_case_copy(case, control):
     return case
 
 
+def set_gmax(case, gmax):
+    """Sets gMax of the case's tfsiDirectForcing fvOption (left out: 0.9 with the reaction force)."""
+    fv = os.path.join(case, "constant", "fvOptions")
+    text = open(fv).read()
+    open(fv, "w").write(text.replace("fields  (U);", f"fields  (U);\n    gMax    {gmax};"))
+    return case
+
+
 def read_internal_vectors(path):
     """internalField of an ASCII OpenFOAM volVectorField (nonuniform or uniform)."""
     text = open(path).read()
@@ -219,11 +227,7 @@ def scenario_restart(tfsi, work, solid_force="slip"):
     control = {"writeFormat": "binary", "writeInterval": 0.1}
     full_case = skeleton_case_copy(os.path.join(work, "case_full"), {**control, "endTime": 0.4})
     half_case = skeleton_case_copy(os.path.join(work, "case_half"), {**control, "endTime": 0.2})
-    if solid_force == "reaction":
-        for c in (full_case, half_case):
-            fv = os.path.join(c, "constant", "fvOptions")
-            text = open(fv).read()
-            open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.9;"))
+    # (with reaction the fvOption caps g at 0.9 by itself: the cases leave gMax out)
     full, half = os.path.join(work, "full"), os.path.join(work, "half")
     p, wall = launch(tfsi, full, 1, 2, case=full_case, config=config)
     check(p.returncode == 0, f"the uninterrupted run exits 0 ({p.stderr.strip()[-300:]})")
@@ -334,9 +338,6 @@ def scenario_fluid_ranks(tfsi, work):
     os.makedirs(work, exist_ok=True)
     yaml.safe_dump(cfg, open(config, "w"))
     case = skeleton_case_copy(os.path.join(work, "case"), {"endTime": 0.2, "writeInterval": 0.1})
-    fv = os.path.join(case, "constant", "fvOptions")
-    text = open(fv).read()
-    open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.9;"))
     res = {}
     for nf in (1, 2):
         out = os.path.join(work, f"n{nf}")
@@ -379,10 +380,7 @@ def scenario_guards(tfsi, work):
         "kinetic_energy_growth": ({"coupling": dict(base["coupling"], solid_force="reaction")},
                                   "pd.kinetic_energy_growth"),
     }
-    unstable_case = skeleton_case_copy(os.path.join(work, "case_gmax099"), {})
-    fv = os.path.join(unstable_case, "constant", "fvOptions")
-    text = open(fv).read()
-    open(fv, "w").write(text.replace("fields  (U);", "fields  (U);\n    gMax    0.99;"))
+    unstable_case = set_gmax(skeleton_case_copy(os.path.join(work, "case_gmax099"), {}), 0.99)
     # A margin below the cell size is a warning (naming both sizes), not a failure.
     small = yaml.safe_load(open(CONFIG))
     small["coupling"] = dict(small.get("coupling") or {}, active_margin=0.005)
