@@ -975,11 +975,13 @@ class EngineRun {
   //    rho_f (v^n - v^(n-1))/dt per unit volume, which is no force of the fluid on the body (Kempe & Froehlich
   //    2012, the term rho_f d/dt int_body u dV): v^n - v^(n-1) is added to the target of (32);
   //  * under-relaxation of the force: the target's excess over v, d = u_r - v, is relaxed in time,
-  //    d <- (1 - w) d_prev + w d with w = reaction_relaxation. Explicitly fed back, the interior pressure of a
-  //    deforming body (rAU -> 0 in fully solid cells) gives a mode that flips sign every step and grows
-  //    about 1.6 times per step (measured); relaxed, its factor is 1 - 2.6 w (-0.3 for w = 0.5; w = 0.7 was
-  //    marginal on the coarse beam). The steady force is unchanged.
-  static constexpr double reaction_relaxation = 0.5;
+  //    d <- (1 - w) d_prev + w d with w = coupling.reaction_relaxation. Explicitly fed back, the interior
+  //    pressure of a deforming body (rAU -> 0 in fully solid cells) gives a mode that flips sign every step and
+  //    grows about 1.6 times per step (measured); relaxed, its factor is 1 - 2.6 w (-0.3 for w = 0.5; w = 0.7
+  //    was marginal on the coarse beam). The steady force is unchanged. w = 0.5 still let the mode ring on a
+  //    wall-attached clot as the flow grew (force fluctuations 2-5x the mean lift, which peeled the adhesion)
+  //    and made the very soft region of the heterogeneous clot unstable; w = 0.1 (default) keeps both smooth
+  //    and leaves the beam's steady deflection unchanged (docs/validation.md).
 
   void add_reaction_corrections(std::vector<double>& up) {
     const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
@@ -991,7 +993,8 @@ class EngineRun {
       for (int k = 0; k < 3; ++k) {
         double dk = first ? 0.0 : up[3 * p + k] - v[k];
         if (prev != v_prev_.end()) dk += v[k] - prev->second[k];
-        d[k] = (1 - reaction_relaxation) * d[k] + reaction_relaxation * dk;
+        const double w = cfg_.coupling.reaction_relaxation;
+        d[k] = (1 - w) * d[k] + w * dk;
         up[3 * p + k] = v[k] + d[k];
       }
       v_prev_[id] = {v[0], v[1], v[2]};

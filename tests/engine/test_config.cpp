@@ -207,7 +207,7 @@ TEST_CASE("error positions point at the offending text", "[config]") {
     CHECK(e.line == 7);
     CHECK(e.column == 3);
     CHECK(e.message.find("did you mean 'timeout_s'?") != std::string::npos);
-    CHECK(e.allowed == "timeout_s, active_margin, solid_force");
+    CHECK(e.allowed == "timeout_s, active_margin, solid_force, reaction_relaxation");
   }
   SECTION("syntax error: yaml-cpp's mark") {
     const ConfigError e = error_of("version: 1\nfluid: {rho: 1000\n");

@@ -375,9 +375,9 @@ def scenario_guards(tfsi, work):
                     "has left the fluid domain"),
         "substeps": ({"pd": dict(base.get("pd", {}), max_substeps=1)}, "pd.max_substeps = 1"),
         "kinetic_energy": ({"pd": dict(base.get("pd", {}), max_kinetic_energy=1e-30)}, "pd.max_kinetic_energy"),
-        # The unstable coupling of docs/stability.md (reaction force with gMax 0.99: the interior pressure mode
-        # grows about 1.6x per step): the growth guard stops it while the state is still finite.
-        "kinetic_energy_growth": ({"coupling": dict(base["coupling"], solid_force="reaction")},
+        # The unstable coupling of docs/stability.md (reaction force with gMax 0.99 and relaxation 0.5: the
+        # interior pressure mode grows fast): the growth guard stops it while the state is still finite.
+        "kinetic_energy_growth": ({"coupling": dict(base["coupling"], solid_force="reaction", reaction_relaxation=0.5)},
                                   "pd.kinetic_energy_growth"),
     }
     unstable_case = set_gmax(skeleton_case_copy(os.path.join(work, "case_gmax099"), {}), 0.99)

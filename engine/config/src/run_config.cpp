@@ -171,6 +171,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.coupling.timeout_s = coupling["timeout_s"].as<double>();
   const std::string solid_force = coupling["solid_force"].as<std::string>();
   c.coupling.reaction_force = solid_force == "reaction";  // "auto" is resolved once the bodies are known
+  c.coupling.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
   c.coupling.active_margin_derived = !coupling["active_margin"];
   c.coupling.active_margin =
       c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
@@ -333,6 +334,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "timeout_s", c.coupling.timeout_s);
   emit_num(e, "active_margin", c.coupling.active_margin);
   e << YAML::Key << "solid_force" << YAML::Value << (c.coupling.reaction_force ? "reaction" : "slip");
+  emit_num(e, "reaction_relaxation", c.coupling.reaction_relaxation);
   e << YAML::EndMap;
 
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;

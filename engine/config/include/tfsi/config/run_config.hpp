@@ -118,7 +118,8 @@ struct CouplingSection {
   double timeout_s = 600.0;
   double active_margin = 0.0;          // m; resolved (2 * particles.spacing when not given)
   bool active_margin_derived = false;  // true when the default rule filled it in
-  bool reaction_force = false;         // solid_force: reaction (true) or slip (false, the default)
+  bool reaction_force = false;         // solid_force resolved: reaction (true) or slip (false)
+  double reaction_relaxation = 0.1;    // reaction: under-relaxation weight of the force target
 };
 
 struct FluidSection {
