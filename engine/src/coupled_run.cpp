@@ -980,8 +980,9 @@ class EngineRun {
   //    grows about 1.6 times per step (measured); relaxed, its factor is 1 - 2.6 w (-0.3 for w = 0.5; w = 0.7
   //    was marginal on the coarse beam). The steady force is unchanged. w = 0.5 still let the mode ring on a
   //    wall-attached clot as the flow grew (force fluctuations 2-5x the mean lift, which peeled the adhesion)
-  //    and made the very soft region of the heterogeneous clot unstable; w = 0.1 (default) keeps both smooth
-  //    and leaves the beam's steady deflection unchanged (docs/validation.md).
+  //    and made the very soft region of the heterogeneous clot unstable at 0.19 s; w = 0.1 (default) keeps the
+  //    attached clot's force smooth, delays the soft region's instability to about 0.9 s (not cured) and
+  //    leaves the beam's steady deflection unchanged (docs/validation.md, docs/stability.md).
 
   void add_reaction_corrections(std::vector<double>& up) {
     const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
