@@ -30,15 +30,14 @@ void configure(pd::Model& m) {
     return pd::Vec3{0.02, 0.01 * std::cos(0.05 * t), 0};
   });
 }
-}  // namespace
-
-TEST_CASE("M ranks reproduce the single-rank model to round-off", "[pd][mpi]") {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  const auto x = pd::lattice_points(pd::Shape::box({0, 0, 0}, {24, 6, 6}), 1.0);
+// The 24 x 6 x 6 bar of both cases, its options and its (damageable, adhering) material.
+std::vector<double> bar() { return pd::lattice_points(pd::Shape::box({0, 0, 0}, {24, 6, 6}), 1.0); }
+pd::Options bar_options() {
   pd::Options opt;
   opt.damping = 0.05;
+  return opt;
+}
+pd::MaterialParams bar_material() {
   pd::MaterialParams mp;
   mp.law = pd::Law::NeoHookean;
   mp.mu = 1.0;
@@ -48,6 +47,17 @@ TEST_CASE("M ranks reproduce the single-rank model to round-off", "[pd][mpi]") {
   mp.s2 = 1.04;
   mp.ka = 2.0;
   mp.kb = 100.0 * mp.kappa;
+  return mp;
+}
+}  // namespace
+
+TEST_CASE("M ranks reproduce the single-rank model to round-off", "[pd][mpi]") {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const auto x = bar();
+  const pd::Options opt = bar_options();
+  const pd::MaterialParams mp = bar_material();
 
   pd::Model serial(x, opt, mp);
   configure(serial);
@@ -90,18 +100,9 @@ TEST_CASE("a checkpoint taken on M ranks continues bit for bit on M ranks and on
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  const auto x = pd::lattice_points(pd::Shape::box({0, 0, 0}, {24, 6, 6}), 1.0);
-  pd::Options opt;
-  opt.damping = 0.05;
-  pd::MaterialParams mp;
-  mp.law = pd::Law::NeoHookean;
-  mp.mu = 1.0;
-  mp.kappa = 5.0;
-  mp.rho = 1.0;
-  mp.s1 = 1.02;
-  mp.s2 = 1.04;
-  mp.ka = 2.0;
-  mp.kb = 100.0 * mp.kappa;
+  const auto x = bar();
+  const pd::Options opt = bar_options();
+  const pd::MaterialParams mp = bar_material();
   // Press onto the anchors, then pull off: damage made in the first half is remembered in the second.
   auto load = [](double t) { return t < 30.0 ? -0.02 : 0.03; };
   auto run = [&](pd_mpi::DistributedModel& m, int from, int to) {
