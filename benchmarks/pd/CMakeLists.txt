@@ -8,7 +8,7 @@ if(TARGET tfsi_pd_mpi)
 endif()
 # How conservative the elastic sub-step limit is on a config's deformable body: substep_limit RUN.yaml [s ...]
 add_executable(substep_limit substep_limit.cpp)
-target_link_libraries(substep_limit PRIVATE tfsi_pd tfsi_config tfsi_warnings)
+target_link_libraries(substep_limit PRIVATE tfsi_engine_core tfsi_warnings)
 # Bending stiffness of the Section 3.5 beam without fluid: cantilever DP [consistent|printed|none] [scale] [F]
 add_executable(cantilever cantilever.cpp)
 target_link_libraries(cantilever PRIVATE tfsi_pd tfsi_warnings)

@@ -2,6 +2,7 @@
 // first material and no fluid: random small velocities (1 mm/s), no damping, 20,000 velocity-Verlet steps
 // at dt = s * (the limit for pd.stability = 1), for several s; prints the total-energy drift. A limit that
 // is too generous shows as a blow-up (drift >> 1). Usage: substep_limit RUN.yaml [s ...]
+#include "pd_material.hpp"
 #include "tfsi/config/run_config.hpp"
 #include "tfsi/pd/model.hpp"
 
@@ -36,14 +37,7 @@ int main(int argc, char** argv) {
         if (config::contains(body->shape, p)) x.insert(x.end(), p.begin(), p.end());
       }
   const config::MaterialSpec& ms = body->material;
-  pd::MaterialParams m;
-  m.law = ms.law == config::MaterialLaw::NeoHookean          ? pd::Law::NeoHookean
-          : ms.law == config::MaterialLaw::StVenantKirchhoff ? pd::Law::StVenantKirchhoff
-                                                             : pd::Law::Ogden;
-  m.mu = ms.mu;
-  m.beta = ms.beta;
-  m.kappa = ms.kappa;
-  m.rho = ms.rho;
+  const pd::MaterialParams m = engine::pd_material(ms);  // the engine's own mapping (damage, adhesion too)
   std::vector<double> factors;
   for (int a = 2; a < argc; ++a) factors.push_back(std::atof(argv[a]));
   if (factors.empty()) factors = {0.25, 1, 2, 4, 8};

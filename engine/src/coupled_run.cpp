@@ -1,5 +1,6 @@
 #include "coupled_run.hpp"
 
+#include "pd_material.hpp"
 #include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
 #include "wall_anchors.hpp"
@@ -234,7 +235,7 @@ class EngineRun {
     opt.collision_radius_factor = cfg_.pd.collision_radius;
     opt.stability = cfg_.pd.stability;
     opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
-    pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, material_of(cfg_.bodies[def_body_[0]].material));
+    pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
     pd::Model& m = pd_->local();
     region_.assign(m.size(), 0.0);
     std::vector<std::size_t> clamped;
@@ -250,7 +251,7 @@ class EngineRun {
           mat = &b.regions[r].material;
           region_[i] = static_cast<double>(r + 1);
         }
-      m.set_material(i, material_of(*mat));
+      m.set_material(i, pd_material(*mat));
       if (b.clamp && config::contains(*b.clamp, x)) clamped.push_back(i);
     }
     if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
@@ -453,24 +454,6 @@ class EngineRun {
                     oldest, ke, ke_history_.size() - 1, cfg_.pd.kinetic_energy_growth, step, t);
     }
     fail_collectively(bad, buf, t, step, 6);
-  }
-
-  static pd::MaterialParams material_of(const config::MaterialSpec& s) {
-    pd::MaterialParams m;
-    m.law = s.law == config::MaterialLaw::NeoHookean          ? pd::Law::NeoHookean
-            : s.law == config::MaterialLaw::StVenantKirchhoff ? pd::Law::StVenantKirchhoff
-                                                              : pd::Law::Ogden;
-    m.mu = s.mu;
-    m.beta = s.beta;
-    m.kappa = s.kappa;
-    m.rho = s.rho;
-    if (s.damage_onset) m.s1 = *s.damage_onset;
-    if (s.damage_break) m.s2 = *s.damage_break;
-    m.ka = s.adhesion;
-    m.s1a = s.adhesion_onset;
-    m.s2a = s.adhesion_break;
-    m.kb = s.collision();
-    return m;
   }
 
   // solid_: every particle this rank owns (its static/prescribed slab, then its owned PD particles), the
