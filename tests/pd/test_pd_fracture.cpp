@@ -39,9 +39,10 @@ TEST_CASE("bilinear bond factor and stress degradation of a single stretched bon
   for (std::size_t i = 0; i < m.size(); ++i) REQUIRE(m.damage()[i] == 1.0);
 }
 
-TEST_CASE("pre-notched plate under tension cracks from the notch tip; bonds never heal", "[pd][fracture]") {
-  const int nx = 40, ny = 40, nz = 3;
-  const double y0 = 20.0, tip = 12.0;
+namespace {
+// A neo-Hookean plate (mu 1, kappa 3, rho 1) of nx x ny x nz particles with bond damage (14) (s1 1.02, s2 1.04)
+// and a notch: every bond crossing the plane y = y0 left of x = tip is cut. `cut`: the number of bonds cut.
+Model notched_plate(int nx, int ny, int nz, double y0, double tip, const Options& opt, std::size_t* cut = nullptr) {
   MaterialParams mp;
   mp.law = Law::NeoHookean;
   mp.mu = 1.0;
@@ -49,14 +50,22 @@ TEST_CASE("pre-notched plate under tension cracks from the notch tip; bonds neve
   mp.rho = 1.0;
   mp.s1 = 1.02;
   mp.s2 = 1.04;
-  Options opt;
   auto m = pdtest::make_box(nx, ny, nz, 1.0, opt, mp);
-  // notch: every bond crossing the plane y = y0 left of x = tip
-  const std::size_t cut = m.cut_bonds([&](const Vec3& a, const Vec3& b) {
+  const std::size_t n = m.cut_bonds([&](const Vec3& a, const Vec3& b) {
     if ((a[1] - y0) * (b[1] - y0) >= 0.0) return false;
     const double t = (y0 - a[1]) / (b[1] - a[1]);
     return a[0] + t * (b[0] - a[0]) < tip;
   });
+  if (cut) *cut = n;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("pre-notched plate under tension cracks from the notch tip; bonds never heal", "[pd][fracture]") {
+  const int nx = 40, ny = 40, nz = 3;
+  const double y0 = 20.0, tip = 12.0;
+  std::size_t cut = 0;
+  auto m = notched_plate(nx, ny, nz, y0, tip, Options{}, &cut);
   REQUIRE(cut > 0);
   const double v = 0.01;
   m.set_prescribed(Shape::box({-1, -1, -1}, {nx + 1.0, 3.0, nz + 1.0}), [v](double, const Vec3&) { return Vec3{0, -v, 0}; });
@@ -123,21 +132,9 @@ TEST_CASE("sub-step limit after fracture: no collapse, and the fractured plate i
   // and the fractured, ringing plate is stepped on, undamped, at the same kind of step.
   const int nx = 24, ny = 24, nz = 3;
   const double y0 = 12.0, tip = 7.0;
-  MaterialParams mp;
-  mp.law = Law::NeoHookean;
-  mp.mu = 1.0;
-  mp.kappa = 3.0;
-  mp.rho = 1.0;
-  mp.s1 = 1.02;
-  mp.s2 = 1.04;
   Options opt;
   opt.courant = 1e9;  // the elastic limit alone
-  auto m = pdtest::make_box(nx, ny, nz, 1.0, opt, mp);
-  m.cut_bonds([&](const Vec3& a, const Vec3& b) {
-    if ((a[1] - y0) * (b[1] - y0) >= 0.0) return false;
-    const double t = (y0 - a[1]) / (b[1] - a[1]);
-    return a[0] + t * (b[0] - a[0]) < tip;
-  });
+  auto m = notched_plate(nx, ny, nz, y0, tip, opt);
   const double cP = std::sqrt(3.0 + 4.0 / 3.0);
   double vg = 0.02 * cP;
   m.set_prescribed(Shape::box({-1, -1, -1}, {nx + 1.0, 3.0, nz + 1.0}), [&vg](double, const Vec3&) { return Vec3{0, -vg, 0}; });
