@@ -22,6 +22,7 @@
 #include <sstream>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace tfsi::engine {
@@ -607,6 +608,17 @@ class EngineRun {
     return all;
   }
 
+  // The checkpoint datasets of the PD state (docs/checkpoint.md): one list for writing and for reading.
+  using GlobalState = pd_mpi::DistributedModel::GlobalState;
+  static constexpr std::pair<const char*, std::vector<double> GlobalState::*> pd_real_datasets[] = {
+      {"pd_y", &GlobalState::y},          {"pd_v", &GlobalState::v},
+      {"pd_a", &GlobalState::a},          {"pd_b", &GlobalState::b},
+      {"pd_drag_u", &GlobalState::drag_u}, {"pd_drag_c", &GlobalState::drag_c},
+      {"pd_bond_factor", &GlobalState::bond_factor}, {"pd_adhesive_factor", &GlobalState::adhesive_factor}};
+  static constexpr std::pair<const char*, std::vector<std::int64_t> GlobalState::*> pd_integer_datasets[] = {
+      {"pd_bond_offsets", &GlobalState::bond_offsets}, {"pd_bond_neighbour", &GlobalState::bond_neighbour},
+      {"pd_adhesive_offsets", &GlobalState::adhesive_offsets}, {"pd_adhesive_anchor", &GlobalState::adhesive_anchor}};
+
   std::string checkpoint_dir() const { return (fs::path(cfg_.run.output_dir) / "checkpoints").string(); }
 
   void write_checkpoint_if_due(double t, long step) {
@@ -638,18 +650,8 @@ class EngineRun {
       const std::vector<double> dt_all = gather_to_root(dt_local);
       if (rank_ == 0) {
         c.real["pd_time"] = {g.time};
-        c.real["pd_y"] = g.y;
-        c.real["pd_v"] = g.v;
-        c.real["pd_a"] = g.a;
-        c.real["pd_b"] = g.b;
-        c.real["pd_drag_u"] = g.drag_u;
-        c.real["pd_drag_c"] = g.drag_c;
-        c.real["pd_bond_factor"] = g.bond_factor;
-        c.real["pd_adhesive_factor"] = g.adhesive_factor;
-        c.integer["pd_bond_offsets"] = g.bond_offsets;
-        c.integer["pd_bond_neighbour"] = g.bond_neighbour;
-        c.integer["pd_adhesive_offsets"] = g.adhesive_offsets;
-        c.integer["pd_adhesive_anchor"] = g.adhesive_anchor;
+        for (const auto& [name, field] : pd_real_datasets) c.real[name] = g.*field;
+        for (const auto& [name, field] : pd_integer_datasets) c.integer[name] = g.*field;
         std::vector<double> det(pd_->num_global(), -1.0);
         for (std::size_t k = 0; k + 1 < dt_all.size(); k += 2) det[static_cast<std::size_t>(dt_all[k])] = dt_all[k + 1];
         c.real["pd_detach_time"] = det;
@@ -728,20 +730,10 @@ class EngineRun {
                      2);
     try {
       if (pd_) {
-        pd_mpi::DistributedModel::GlobalState g;
+        GlobalState g;
         g.time = c.real["pd_time"].at(0);
-        g.y = c.real["pd_y"];
-        g.v = c.real["pd_v"];
-        g.a = c.real["pd_a"];
-        g.b = c.real["pd_b"];
-        g.drag_u = c.real["pd_drag_u"];
-        g.drag_c = c.real["pd_drag_c"];
-        g.bond_factor = c.real["pd_bond_factor"];
-        g.adhesive_factor = c.real["pd_adhesive_factor"];
-        g.bond_offsets = c.integer["pd_bond_offsets"];
-        g.bond_neighbour = c.integer["pd_bond_neighbour"];
-        g.adhesive_offsets = c.integer["pd_adhesive_offsets"];
-        g.adhesive_anchor = c.integer["pd_adhesive_anchor"];
+        for (const auto& [name, field] : pd_real_datasets) g.*field = c.real[name];
+        for (const auto& [name, field] : pd_integer_datasets) g.*field = c.integer[name];
         pd_->restore_state(g);
         const auto& det = c.real["pd_detach_time"];
         for (std::size_t i = 0; i < pd_->local().size(); ++i)
