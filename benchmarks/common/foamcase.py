@@ -21,7 +21,14 @@ def write(path, text):
         f.write(text)
 
 
-def write_common(case, nu, with_decompose=True):
+P_SOLVERS = {
+    "pcg": "solver PCG; preconditioner DIC;",
+    # Geometric-agglomerated algebraic multigrid: the same solution to the tolerance, fewer sweeps on big meshes.
+    "gamg": "solver GAMG; smoother GaussSeidel; nCellsInCoarsestLevel 50;",
+}
+
+
+def write_common(case, nu, with_decompose=True, p_solver="pcg"):
     """fvSchemes, fvSolution (PIMPLE), transport, laminar turbulence, the tfsi fvOption."""
     write(f"{case}/system/fvSchemes", HEADER % ("dictionary", "fvSchemes") + """
 ddtSchemes { default Euler; }
@@ -34,12 +41,12 @@ snGradSchemes { default corrected; }
     write(f"{case}/system/fvSolution", HEADER % ("dictionary", "fvSolution") + """
 solvers
 {
-    p { solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }
+    p { %s tolerance 1e-9; relTol 0.01; }
     pFinal { $p; relTol 0; }
     "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-10; relTol 0; }
 }
 PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""")
+""" % P_SOLVERS[p_solver])
     if with_decompose:
         write(f"{case}/system/decomposeParDict", HEADER % ("dictionary", "decomposeParDict") +
               "numberOfSubdomains 2; method simple; coeffs { n (2 1 1); }\n")

@@ -28,7 +28,7 @@ YL = [-7.5, -2.0, 2.0, 7.5]
 PAPER = {100: 1.39, 200: 1.37}
 
 
-def make_case(case, n, re_number, t_end):
+def make_case(case, n, re_number, t_end, p_solver="pcg"):
     dx = D / n
     nu = U * D / re_number
     dt = 0.4 * dx / U
@@ -39,7 +39,7 @@ def make_case(case, n, re_number, t_end):
     fc.blockmesh_3x3(case, XL, YL, nxo, nyo, [1 / 10, 1, 12], [1 / 8, 1, 8], dx,
                      {"inlet": ("patch", ["left"]), "outlet": ("patch", ["right"]), "walls": ("wall", ["bottom", "top"])})
     fc.control_dict(case, t_end, dt, "runTime", t_end)
-    fc.write_common(case, nu)
+    fc.write_common(case, nu, p_solver=p_solver)
     fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""
 dimensions [0 1 -1 0 0 0 0]; internalField uniform ({U} {0.05 * U} 0);  // a small cross flow starts the shedding
 boundaryField {{ inlet {{ type fixedValue; value uniform ({U} 0 0); }} outlet {{ type zeroGradient; }}
@@ -77,11 +77,11 @@ def strouhal(t, cl):
     return float(D / U / np.mean(np.diff(tc)))
 
 
-def run_one(out, re_number, n, t_end, np_fluid):
+def run_one(out, re_number, n, t_end, np_fluid, p_solver="pcg"):
     name = f"cyl_re{re_number}_n{n}"
     src = os.path.join(out, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
-    info = make_case(os.path.join(src, "case"), n, re_number, t_end)
+    info = make_case(os.path.join(src, "case"), n, re_number, t_end, p_solver)
     make_config(os.path.join(src, "run.yaml"), name, info["dx"])
     run_dir = os.path.join(out, name)
     wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
@@ -103,6 +103,8 @@ def main():
     ap.add_argument("--t-end", type=float, default=150.0, help="simulated time in D/U")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cylinder_drag"))
     ap.add_argument("--np-fluid", type=int, default=1)
+    ap.add_argument("--p-solver", choices=sorted(fc.P_SOLVERS), default="pcg",
+                    help="pressure solver (gamg: faster on the finest meshes, the same solution to the tolerance)")
     ap.add_argument("--plot", default="")
     ap.add_argument("--assert-cd", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                     help="exit 1 unless every mean Cd lies in [LO, HI] (CI)")
@@ -115,7 +117,7 @@ def main():
           f"{'wall s':>7s} {'cores':>5s}")
     for re_number in a.re:
         for n in a.n:
-            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid)
+            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid, a.p_solver)
             rows.append(r)
             ref = PAPER.get(re_number, float("nan"))
             print(f"{r['name']:16s} {r['cells']:7d} {r['steps']:6d} {r['cd']:8.3f} {ref:6.2f} "

@@ -265,13 +265,37 @@ def lift_off(run_dir, name, dp):
             gap = R - np.hypot(x[idx, 1], x[idx, 2])
             up = (gap - gap0[idx] > 0.5 * dp) & np.isnan(t_lift)
             t_lift[up] = float(st.attrs["time"])
-        regions = {}
+        regions, volumes = {}, {}
         for label, k in (("start", steps[0]), ("end", steps[-1])):
             st = f["steps"][k]
             if "region" in st:
                 reg = st["region"][:].ravel()
                 regions[label] = {int(r): int((reg == r).sum()) for r in np.unique(reg)}
-    return x0[idx, 0], t_lift, regions
+        # Each region's deformed volume sum J V (J = det F) at every output time: the clot is nearly
+        # incompressible (kappa >> mu), so the volume must stay within a few per cent while it deforms.
+        if "deformed_volume" in s0 and "region" in s0:
+            reg = s0["region"][:].ravel()[np.argsort(s0["id"][:].ravel())]
+            for k in steps:
+                st = f["steps"][k]
+                jv = st["deformed_volume"][:].ravel()[np.argsort(st["id"][:].ravel())]
+                volumes.setdefault("time", []).append(float(st.attrs["time"]))
+                for r in np.unique(reg):
+                    volumes.setdefault(int(r), []).append(float(jv[reg == r].sum()))
+    return x0[idx, 0], t_lift, regions, volumes
+
+
+def volume_changes(r):
+    """Per region: the deformed volume sum J V at the first and last output and its largest relative change."""
+    vol = r.get("volumes") or {}
+    out = {}
+    for reg, v in vol.items():
+        if reg == "time":
+            continue
+        v = np.asarray(v)
+        rel = v / v[0] - 1.0
+        i = int(np.argmax(np.abs(rel)))
+        out[reg] = dict(v0=float(v[0]), v1=float(v[-1]), max_rel=float(rel[i]), t_max=float(vol["time"][i]))
+    return out
 
 
 def run_one(a, ka, flow):
@@ -333,13 +357,14 @@ def run_one(a, ka, flow):
             cost = [float(v) for v in m.groups()]
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)
-    x_lift, t_lift, regions = lift_off(run_dir, name, a.dp)
+    x_lift, t_lift, regions, volumes = lift_off(run_dir, name, a.dp)
     return dict(name=name, ka=ka, flow=flow, cells=info["cells"], particles=summary["particles"], dt=dt,
                 steps=summary["steps"], t_detach=t_det, q_detach=flow_at(table, t_det) / LPM if t_det > 0 else float("nan"),
                 dg_final=summary["surface_damage_final"], wall_s=wall, cores=a.np_fluid + a.np_engine,
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
-                r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, hetero=a.hetero,
+                r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, volumes=volumes,
+                hetero=a.hetero,
                 cost=cost)
 
 
@@ -378,7 +403,28 @@ def plot(rows, prefix):
     fig.tight_layout()
     fig.savefig(prefix + "_detach_x.png", dpi=90)
     plt.close(fig)
-    print(f"plots: {prefix}_dG.png, {prefix}_detach_x.png")
+    names = [f"{prefix}_dG.png", f"{prefix}_detach_x.png"]
+    ramp = [r for r in rows if r["flow"] == "ramp" and not r["hetero"]]
+    if len(ramp) >= 2:  # Fig. 13(a): the flow rate at detachment against k_a
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        det = [r for r in ramp if r["t_detach"] > 0]
+        held = [r for r in ramp if not r["t_detach"] > 0]
+        ax.plot([r["ka"] / 1e3 for r in det], [r["q_detach"] for r in det], "o-", color="C0",
+                label="ours: detached under the ramp (51)")
+        if held:
+            ax.plot([r["ka"] / 1e3 for r in held], [r["q"][-1] for r in held], "^", color="C0", mfc="none",
+                    label="ours: attached to the end (flow rate reached)")
+        ax.plot([60], [5.0], "s", color="C3", label="paper: k_a = 60 kPa at about 5 L/min (Fig. 13(a))")
+        ax.set_xscale("log")
+        ax.set_xlabel("adhesive constant k_a [kPa]")
+        ax.set_ylabel("flow rate at detachment [L/min]")
+        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(prefix + "_qdet_ka.png", dpi=90)
+        plt.close(fig)
+        names.append(prefix + "_qdet_ka.png")
+    print("plots: " + ", ".join(names))
 
 
 def main():
@@ -452,6 +498,9 @@ def main():
         if r["regions"]:
             print(f"{r['name']}: particles per region (0: body, 1: regions[0]) at start {r['regions'].get('start')}, "
                   f"end {r['regions'].get('end')}")
+        for reg, v in volume_changes(r).items():
+            print(f"{r['name']}: region {reg} volume sum J V {v['v0'] * 1e9:.2f} uL at t = 0, {v['v1'] * 1e9:.2f} uL at the "
+                  f"end, largest change {100 * v['max_rel']:+.2f} % (t = {v['t_max']:.3f} s)")
         if len(r["x_lift"]) and np.isfinite(r["t_lift"]).any():
             i = int(np.nanargmin(r["t_lift"]))
             print(f"{r['name']}: first lift-off at x0 = {r['x_lift'][i] * 1e3:.2f} mm, t = {r['t_lift'][i]:.4f} s "
@@ -473,6 +522,13 @@ def main():
                 bad.append(f"{r['name']}: a particle left the tube (r = {r['r_max'] * 1e3:.3f} mm > R + d_p/2)")
             if not r["ux_mean"] > 0:
                 bad.append(f"{r['name']}: the clot did not move downstream (mean u_x = {r['ux_mean']:.3g} m)")
+            # kappa / (pressure differences over the clot, ~ rho U^2) ~ 10-20: a few per cent at most
+            for reg, v in volume_changes(r).items():
+                if not abs(v["max_rel"]) < 0.10:
+                    bad.append(f"{r['name']}: region {reg} volume changed by {100 * v['max_rel']:+.1f} % "
+                               f"(t = {v['t_max']:.3f} s; allowed +-10 %)")
+            if not volume_changes(r):
+                bad.append(f"{r['name']}: no deformed_volume in the particle output")
         for r in rows:
             print(f"{r['name']}: d_G end {r['dg_final']:.3f}, t_detach {r['t_detach']:.4f} s, max radius "
                   f"{r['r_max'] * 1e3:.3f} mm (R = {R * 1e3:.3f}), mean displacement x {r['ux_mean'] * 1e3:.3f} mm")

@@ -503,6 +503,22 @@ class EngineRun {
     }
   }
 
+  static double det3(const double* F) {
+    return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+           F[2] * (F[3] * F[7] - F[4] * F[6]);
+  }
+
+  // Deformed volume J V of every owned PD particle of solid_ (J = det F of the PD deformation gradient (10);
+  // 0 for the rigid-cloud particles): summed over a region it is the region's current volume.
+  std::vector<double> deformed_volumes() const {
+    std::vector<double> out(solid_.size(), 0.0);
+    if (!pd_) return out;
+    const pd::Model& m = pd_->local();
+    for (std::size_t k = 0; k < pd_index_.size(); ++k)
+      out[cloud_.size() + k] = det3(m.deformation_gradient() + 9 * pd_index_[k]) * m.volumes()[pd_index_[k]];
+    return out;
+  }
+
   // von Mises stress of the Cauchy stress sigma = P F^T / J at every owned PD particle of solid_.
   std::vector<double> von_mises() const {
     std::vector<double> out(solid_.size(), 0.0);
@@ -511,8 +527,7 @@ class EngineRun {
     for (std::size_t k = 0; k < pd_index_.size(); ++k) {
       const double* P = m.stress() + 9 * pd_index_[k];
       const double* F = m.deformation_gradient() + 9 * pd_index_[k];
-      const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-                       F[2] * (F[3] * F[7] - F[4] * F[6]);
+      const double J = det3(F);
       if (!(J > 0.0)) continue;
       double sg[9];
       for (int a = 0; a < 3; ++a)
@@ -1028,10 +1043,12 @@ class EngineRun {
     view.displacement = disp.data();
     view.damage = damage_.data();
     view.extra.push_back({"body", body.data(), 1});
-    std::vector<double> vm, detach, region(solid_.size(), 0.0);
+    std::vector<double> vm, jv, detach, region(solid_.size(), 0.0);
     if (pd_) {
       vm = von_mises();
       view.extra.push_back({"von_mises", vm.data(), 1});
+      jv = deformed_volumes();
+      view.extra.push_back({"deformed_volume", jv.data(), 1});
       for (std::size_t k = 0; k < pd_index_.size(); ++k) region[cloud_.size() + k] = region_[pd_index_[k]];
       view.extra.push_back({"region", region.data(), 1});
       if (has_walls_) {
