@@ -164,13 +164,16 @@ X_SPLIT = 4.82e-3
 
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
-                stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0):
+                stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
+                relaxation=None):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
     region = (f"    region: {{type: box, min: [{-3 * dp - 1e-3}, {-R - 4 * dp}, {-R - 4 * dp}], "
               f"max: [{X1}, {R + 4 * dp}, {R + 4 * dp}]}}\n") if region_anchors else ""
     stab = "" if stab_scale is None else f", stabilisation_scale: {stab_scale}"
+    cdamp = "" if contact_damping is None else f", contact_damping: {contact_damping}"
+    relax = "" if relaxation is None else f", reaction_relaxation: {relaxation}"
     # Anchor layer thickness (default: the horizon, 3 layers); the paper's Fig. 10(a) may show a single layer.
     thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
@@ -178,8 +181,8 @@ version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
-pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}}}
-coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}}}
+pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}{cdamp}}}
+coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}{relax}}}
 walls:
   - name: tube
     fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}
@@ -298,6 +301,13 @@ def volume_changes(r):
     return out
 
 
+# coupling.reaction_relaxation of the heterogeneous clot: its very soft region (G 250 Pa, kappa 2 kPa) grows
+# slowly unstable with the engine's default w = 0.1 (fastest particle 0.66 m/s at 0.4 s, 8 m/s at 0.8 s) and
+# settles with 0.03 (below 0.002 m/s from 0.36 s on). The price is a lag of about dt / w in the force
+# (docs/validation.md): 4 kPa homogeneous at 5 L/min detaches at 0.071 s with w = 0.03, 0.055 s with 0.1.
+HETERO_RELAXATION = 0.03
+
+
 def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
     if a.solid_force != "auto":
@@ -308,7 +318,12 @@ def run_one(a, ka, flow):
         tag += f"_al{a.anchor_layers:g}".replace(".", "p")
     if a.damping:
         tag += f"_d{a.damping:g}".replace(".", "p")
+    if a.relaxation is not None:
+        tag += f"_w{a.relaxation:g}".replace(".", "p")
+    if a.contact_damping is not None:
+        tag += f"_cd{a.contact_damping:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
+    relax = a.relaxation if a.relaxation is not None else (HETERO_RELAXATION if a.hetero else None)
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     table = flow_table(flow, a.t_end, a.startup)
@@ -318,7 +333,9 @@ def run_one(a, ka, flow):
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
-                a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping)
+                a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
+                contact_damping=a.contact_damping,
+                relaxation=relax)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -364,6 +381,7 @@ def run_one(a, ka, flow):
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
                 r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, volumes=volumes,
+                relaxation=relax,
                 hetero=a.hetero,
                 cost=cost)
 
@@ -416,9 +434,13 @@ def plot(rows, prefix):
                     label="ours: attached to the end (flow rate reached)")
         ax.plot([60], [5.0], "s", color="C3", label="paper: k_a = 60 kPa at about 5 L/min (Fig. 13(a))")
         ax.set_xscale("log")
+        ticks = [2, 4, 6, 8, 10, 20, 40, 60, 100]
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([str(t) for t in ticks])
         ax.set_xlabel("adhesive constant k_a [kPa]")
         ax.set_ylabel("flow rate at detachment [L/min]")
-        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))", fontsize=9)
+        w = ramp[0].get("relaxation")
+        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))" + (f", w = {w:g}" if w else ""), fontsize=9)
         ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(prefix + "_qdet_ka.png", dpi=90)
@@ -450,6 +472,11 @@ def main():
     ap.add_argument("--gmax", type=float, default=None,
                     help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
     ap.add_argument("--damping", type=float, default=0.0, help="pd.damping theta [1/s] (the paper's gamma = theta dt / 2)")
+    ap.add_argument("--relaxation", type=float, default=None,
+                    help="coupling.reaction_relaxation w of the reaction force (default: the engine's, 0.1; "
+                         f"{HETERO_RELAXATION} with --hetero)")
+    ap.add_argument("--contact-damping", type=float, default=None,
+                    help="pd.contact_damping, the damping ratio of the wall collision springs (50) (default: the engine's)")
     ap.add_argument("--anchor-layers", type=float, default=None,
                     help="thickness of the wall anchor layer in d_p (default: the horizon, 3 layers)")
     ap.add_argument("--hetero", action="store_true",

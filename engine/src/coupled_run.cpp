@@ -234,6 +234,7 @@ class EngineRun {
     opt.damping = cfg_.pd.damping;
     opt.courant = cfg_.pd.courant;
     opt.collision_radius_factor = cfg_.pd.collision_radius;
+    opt.contact_damping = cfg_.pd.contact_damping;
     opt.stability = cfg_.pd.stability;
     opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
     pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));

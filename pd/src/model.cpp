@@ -554,7 +554,15 @@ void Model::compute_forces() {
                   }
               if (bonded) continue;
               // (50): factor max(1 - r / r_c, 0), repulsive along (y_P - x_a)/|y_P - x_a|.
-              const double c = (1.0 - r / rc) * c18 * kb_[i] * va_[j] / r;
+              double fn = (1.0 - r / rc) * c18 * kb_[i] * va_[j];
+              if (opt_.contact_damping > 0.0) {
+                // Normal dashpot on the spring of stiffness k = c18 k_b V_a / r_c per unit volume; the
+                // velocity is the sub-step's start value (explicit, stable: c dt / rho <= zeta, stable_dt).
+                const double vn = (v_[3 * i] * e[0] + v_[3 * i + 1] * e[1] + v_[3 * i + 2] * e[2]) / r;
+                const double k = c18 * kb_[i] * va_[j] / rc;
+                fn = std::max(0.0, fn - 2.0 * opt_.contact_damping * std::sqrt(k * rho_[i]) * vn);
+              }
+              const double c = fn / r;
               for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
             }
           }

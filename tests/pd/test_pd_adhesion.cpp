@@ -162,3 +162,40 @@ TEST_CASE("collision (50) keeps a non-adhesive block out of the wall", "[pd][col
   CHECK(dmin < r_c);                                              // it did touch
   CHECK(fz == Approx(g * static_cast<double>(m.size())).epsilon(0.01));  // reaction balances the weight
 }
+
+namespace {
+// A non-adhesive block thrown at the wall with speed 0.1 (no gravity, no damping): its mean normal velocity
+// after the bounce over the one before it, i.e. the coefficient of restitution of the collision (50).
+double restitution(double zeta) {
+  Options opt;
+  opt.contact_damping = zeta;
+  MaterialParams mp = block_material(0.0);
+  mp.kb = 0.01 * mp.kappa;  // contact much softer than the block: the block bounces as one body on the springs
+  auto m = pdtest::make_box(NX, NY, NZ, 1.0, opt, mp);
+  m.add_anchors(anchor_slab(), 1.0);
+  double* y = m.positions_mut();
+  for (std::size_t i = 0; i < m.size(); ++i) y[3 * i + 2] += 0.05;  // just outside the contact range
+  const double v0 = 0.1;
+  for (std::size_t i = 0; i < m.size(); ++i) m.velocities_mut()[3 * i + 2] = -v0;
+  const double dt = m.stable_dt();
+  double vz = -v0;
+  for (int n = 0; n < static_cast<int>(60.0 / dt); ++n) {
+    m.step(dt);
+    vz = 0.0;
+    for (std::size_t i = 0; i < m.size(); ++i) vz += m.velocities()[3 * i + 2];
+    vz /= static_cast<double>(m.size());
+  }
+  return vz / v0;
+}
+}  // namespace
+
+TEST_CASE("contact damping (pd.contact_damping) makes the collision (50) inelastic", "[pd][collision]") {
+  const double e0 = restitution(0.0), e5 = restitution(0.5), e10 = restitution(1.0);
+  INFO("restitution at zeta 0 / 0.5 / 1: " << e0 << " / " << e5 << " / " << e10);
+  CHECK(e0 > 0.9);  // elastic springs: the block leaves with nearly its speed
+  // one linear spring-dashpot: e = exp(-zeta pi / sqrt(1 - zeta^2)) = 0.16 at zeta 0.5 (here several
+  // anchors engage one after the other, and the dashpot is cut where it would pull)
+  CHECK(e5 < 0.5 * e0);
+  CHECK(e10 < e5);
+  CHECK(e10 > -1e-3);  // a dashpot never pulls the block back into the wall
+}

@@ -192,6 +192,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.kinetic_energy_growth = r["pd"]["kinetic_energy_growth"].as<double>();
   if (r["pd"]["max_kinetic_energy"]) c.pd.max_kinetic_energy = r["pd"]["max_kinetic_energy"].as<double>();
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
+  c.pd.contact_damping = r["pd"]["contact_damping"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
   c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
   c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
@@ -375,6 +376,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "kinetic_energy_growth", c.pd.kinetic_energy_growth);
   if (c.pd.max_kinetic_energy) emit_num(e, "max_kinetic_energy", *c.pd.max_kinetic_energy);
   emit_num(e, "collision_radius", c.pd.collision_radius);
+  emit_num(e, "contact_damping", c.pd.contact_damping);
   emit_num(e, "stability", c.pd.stability);
   e << YAML::Key << "max_substeps" << YAML::Value << c.pd.max_substeps;
   emit_num(e, "stabilisation_scale", c.pd.stabilisation_scale);

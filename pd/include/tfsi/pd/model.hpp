@@ -43,6 +43,9 @@ struct Options {
   double degradation_a = 1.7;   // a in (18)
   double degradation_m = 0.5;   // m in (18)
   double collision_radius_factor = 0.55;  // r_c / dp in (50)
+  // Damping ratio zeta of the collision springs (50): a normal dashpot 2 zeta sqrt(k rho) per unit volume
+  // (k: the spring's stiffness per unit volume), the contact force kept repulsive. 0: elastic contact.
+  double contact_damping = 0.0;
 };
 
 // Velocity of a particle with prescribed motion at time t, given its reference position.

@@ -158,6 +158,7 @@ struct PdSection {
   double kinetic_energy_growth = 1000;          // run-time guard: KE factor within 10 fluid steps
   std::optional<double> max_kinetic_energy;     // run-time guard, J
   double collision_radius = 0.55;  // r_c / d_p of (50)
+  double contact_damping = 0.0;    // damping ratio of the collision springs (50)
   double stability = 0.25;         // safety factor of the elastic sub-step limit
   int max_substeps = 100000;       // run-time guard on the sub-steps per fluid step
   double stabilisation_scale = 0.333;  // factor on the stabilisation coefficient of (12)
