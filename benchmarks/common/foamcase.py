@@ -23,7 +23,8 @@ def write(path, text):
 
 P_SOLVERS = {
     "pcg": "solver PCG; preconditioner DIC;",
-    # Geometric-agglomerated algebraic multigrid: the same solution to the tolerance, fewer sweeps on big meshes.
+    # Agglomerated algebraic multigrid: the same solution to the tolerance. Not faster here: on the 110,700-cell
+    # D/50 cylinder its first 50 steps took 66 s against PCG's 50 s (1 core).
     "gamg": "solver GAMG; smoother GaussSeidel; nCellsInCoarsestLevel 50;",
 }
 

@@ -104,7 +104,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cylinder_drag"))
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--p-solver", choices=sorted(fc.P_SOLVERS), default="pcg",
-                    help="pressure solver (gamg: faster on the finest meshes, the same solution to the tolerance)")
+                    help="pressure solver (the same solution to the tolerance; gamg was slower than pcg at D/50)")
     ap.add_argument("--plot", default="")
     ap.add_argument("--assert-cd", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                     help="exit 1 unless every mean Cd lies in [LO, HI] (CI)")
