@@ -612,16 +612,7 @@ class EngineRun {
 
   // Gathers every rank's `local` on rank 0 (rank order); empty elsewhere.
   std::vector<double> gather_to_root(const std::vector<double>& local) const {
-    int n = static_cast<int>(local.size());
-    std::vector<int> counts(size_), displs(size_, 0);
-    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, app_);
-    std::vector<double> all;
-    if (rank_ == 0) {
-      for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-      all.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
-    }
-    MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, app_);
-    return all;
+    return pd_mpi::gather_concat(app_, local, 0);
   }
 
   // The checkpoint datasets of the PD state (docs/checkpoint.md): one list for writing and for reading.

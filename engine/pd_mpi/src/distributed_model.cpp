@@ -185,6 +185,22 @@ double DistributedModel::clot_surface_damage() const {
 
 // ---- checkpoint ---------------------------------------------------------------------------------
 
+std::vector<double> gather_concat(MPI_Comm comm, const std::vector<double>& local, int root) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int n = static_cast<int>(local.size());
+  std::vector<int> counts(size), displs(size, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm);
+  std::vector<double> all;
+  if (rank == root) {
+    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(static_cast<std::size_t>(displs[size - 1] + counts[size - 1]));
+  }
+  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, root, comm);
+  return all;
+}
+
 DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
   const pd::Model& m = *model_;
   const pd::Model::State st = m.state();
@@ -217,15 +233,7 @@ DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
       buf.push_back(st.adhesive_factor[b]);
     }
   }
-  int n = static_cast<int>(buf.size());
-  std::vector<int> counts(size_), displs(size_, 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_);
-  std::vector<double> all;
-  if (rank_ == root) {
-    for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-    all.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
-  }
-  MPI_Gatherv(buf.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, root, comm_);
+  const std::vector<double> all = gather_concat(comm_, buf, root);
   GlobalState g;
   if (rank_ != root) return g;
   g.time = m.time();

@@ -18,6 +18,10 @@
 
 namespace tfsi::pd_mpi {
 
+// Concatenation of every rank's `local` on `root`, in rank order (MPI_Gather of the sizes, then
+// MPI_Gatherv); empty on the other ranks. Collective over `comm`.
+std::vector<double> gather_concat(MPI_Comm comm, const std::vector<double>& local, int root = 0);
+
 class DistributedModel {
  public:
   // x_global: 3N reference positions (same on every rank); volumes: N or empty (dp^3).
