@@ -274,8 +274,9 @@ def lift_off(run_dir, name, dp):
             if "region" in st:
                 reg = st["region"][:].ravel()
                 regions[label] = {int(r): int((reg == r).sum()) for r in np.unique(reg)}
-        # Each region's deformed volume sum J V (J = det F) at every output time: the clot is nearly
-        # incompressible (kappa >> mu), so the volume must stay within a few per cent while it deforms.
+        # Each region's deformed volume sum J V (J = det F) at every output time: kappa (2-10 kPa) is 8x the
+        # shear modulus and the pressure differences over the clot are ~ rho U^2 ~ 1 kPa, so the volume may
+        # change by a few per cent while the flow starts, not more.
         if "deformed_volume" in s0 and "region" in s0:
             reg = s0["region"][:].ravel()[np.argsort(s0["id"][:].ravel())]
             for k in steps:
