@@ -21,6 +21,7 @@ usage: tobin.py [--ka 60e3] [--flow ramp] [--dp 0.5e-3] [--n 16] [--t-end 1.0] [
        tobin.py --paper --write-only --out DIR     # the paper's resolution (d_p = 0.2 mm), for big machines
 """
 import argparse
+import itertools
 import json
 import re
 import math
@@ -319,12 +320,12 @@ def run_one(a, ka, flow):
         tag += f"_al{a.anchor_layers:g}".replace(".", "p")
     if a.damping:
         tag += f"_d{a.damping:g}".replace(".", "p")
-    if a.relaxation is not None:
-        tag += f"_w{a.relaxation:g}".replace(".", "p")
+    if a.w is not None:
+        tag += f"_w{a.w:g}".replace(".", "p")
     if a.contact_damping is not None:
         tag += f"_cd{a.contact_damping:g}".replace(".", "p")
     name = "demo" if a.demo else f"tobin_{tag}"
-    relax = a.relaxation if a.relaxation is not None else (HETERO_RELAXATION if a.hetero else None)
+    relax = a.w if a.w is not None else (HETERO_RELAXATION if a.hetero else None)
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     table = flow_table(flow, a.t_end, a.startup)
@@ -426,13 +427,17 @@ def plot(rows, prefix):
     ramp = [r for r in rows if r["flow"] == "ramp" and not r["hetero"]]
     if len(ramp) >= 2:  # Fig. 13(a): the flow rate at detachment against k_a
         fig, ax = plt.subplots(figsize=(6, 3.5))
-        det = [r for r in ramp if r["t_detach"] > 0]
-        held = [r for r in ramp if not r["t_detach"] > 0]
-        ax.plot([r["ka"] / 1e3 for r in det], [r["q_detach"] for r in det], "o-", color="C0",
-                label="ours: detached under the ramp (51)")
-        if held:
-            ax.plot([r["ka"] / 1e3 for r in held], [r["q"][-1] for r in held], "^", color="C0", mfc="none",
-                    label="ours: attached to the end (flow rate reached)")
+        ws = sorted({r.get("relaxation") or 0.0 for r in ramp}, reverse=True)
+        for k, w in enumerate(ws):
+            mine = [r for r in ramp if (r.get("relaxation") or 0.0) == w]
+            wl = f"w = {w:g}" if w else "w = engine default"
+            det = [r for r in mine if r["t_detach"] > 0]
+            held = [r for r in mine if not r["t_detach"] > 0]
+            ax.plot([r["ka"] / 1e3 for r in det], [r["q_detach"] for r in det], "o-", color=f"C{k}",
+                    label=f"ours, {wl}: detached under the ramp (51)")
+            if held:
+                ax.plot([r["ka"] / 1e3 for r in held], [r["q"][-1] for r in held], "^", color=f"C{k}", mfc="none",
+                        label=f"ours, {wl}: attached to the end (flow rate reached)")
         ax.plot([60], [5.0], "s", color="C3", label="paper: k_a = 60 kPa at about 5 L/min (Fig. 13(a))")
         ax.set_xscale("log")
         ticks = [2, 4, 6, 8, 10, 20, 40, 60, 100]
@@ -440,8 +445,7 @@ def plot(rows, prefix):
         ax.set_xticklabels([str(t) for t in ticks])
         ax.set_xlabel("adhesive constant k_a [kPa]")
         ax.set_ylabel("flow rate at detachment [L/min]")
-        w = ramp[0].get("relaxation")
-        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))" + (f", w = {w:g}" if w else ""), fontsize=9)
+        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))", fontsize=9)
         ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(prefix + "_qdet_ka.png", dpi=90)
@@ -473,9 +477,9 @@ def main():
     ap.add_argument("--gmax", type=float, default=None,
                     help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
     ap.add_argument("--damping", type=float, default=0.0, help="pd.damping theta [1/s] (the paper's gamma = theta dt / 2)")
-    ap.add_argument("--relaxation", type=float, default=None,
-                    help="coupling.reaction_relaxation w of the reaction force (default: the engine's, 0.1; "
-                         f"{HETERO_RELAXATION} with --hetero)")
+    ap.add_argument("--relaxation", type=float, nargs="+", default=None,
+                    help="coupling.reaction_relaxation w of the reaction force, one run per value (default: the "
+                         f"engine's, 0.1; {HETERO_RELAXATION} with --hetero)")
     ap.add_argument("--contact-damping", type=float, default=None,
                     help="pd.contact_damping, the damping ratio of the wall collision springs (50) (default: the engine's)")
     ap.add_argument("--anchor-layers", type=float, default=None,
@@ -503,15 +507,14 @@ def main():
     rows = []
     print(f"{'case':22s} {'cells':>7s} {'part.':>6s} {'dt':>7s} {'steps':>6s} {'d_G end':>7s} {'t_det s':>7s} "
           f"{'Q_det L/min':>11s} {'wall s':>7s} {'cores':>5s}", flush=True)
-    for ka in a.ka:
-        for flow in a.flow:
-            r = run_one(a, ka, flow)
-            if r is None:
-                continue
-            rows.append(r)
-            print(f"{r['name']:22s} {r['cells']:7d} {r['particles']:6d} {r['dt']:7.2g} {r['steps']:6d} "
-                  f"{r['dg_final']:7.3f} {r['t_detach']:7.3f} {r['q_detach']:11.2f} {r['wall_s']:7.1f} "
-                  f"{r['cores']:5d}", flush=True)
+    for ka, flow, a.w in itertools.product(a.ka, a.flow, a.relaxation or [None]):
+        r = run_one(a, ka, flow)
+        if r is None:
+            continue
+        rows.append(r)
+        print(f"{r['name']:22s} {r['cells']:7d} {r['particles']:6d} {r['dt']:7.2g} {r['steps']:6d} "
+              f"{r['dg_final']:7.3f} {r['t_detach']:7.3f} {r['q_detach']:11.2f} {r['wall_s']:7.1f} "
+              f"{r['cores']:5d}", flush=True)
     if not rows:
         return
     print("# per-step cost split, engine rank 0 (ms): fluid = waiting for the fluid's step (its solve and its side of"
