@@ -261,31 +261,31 @@ def lift_off(run_dir, name, dp):
                 low[key] = i
         idx = np.array(sorted(low.values(), key=lambda i: x0[i, 0]), dtype=int)
         t_lift = np.full(len(idx), np.nan)
-        for k in steps[1:]:
+        # Each region's deformed volume sum J V (J = det F) at every output time: kappa (2-10 kPa) is 8x the
+        # shear modulus and the pressure differences over the clot are ~ rho U^2 ~ 1 kPa, so the volume may
+        # change by a few per cent while the flow starts, not more.
+        with_volume = "deformed_volume" in s0 and "region" in s0
+        reg0 = s0["region"][:].ravel()[np.argsort(s0["id"][:].ravel())] if with_volume else None
+        volumes = {}
+        for n, k in enumerate(steps):
             st = f["steps"][k]
-            x = st["position"][:]
             order = np.argsort(st["id"][:].ravel())
-            x = x[order]
-            gap = R - np.hypot(x[idx, 1], x[idx, 2])
-            up = (gap - gap0[idx] > 0.5 * dp) & np.isnan(t_lift)
-            t_lift[up] = float(st.attrs["time"])
-        regions, volumes = {}, {}
+            if n > 0:
+                x = st["position"][:][order]
+                gap = R - np.hypot(x[idx, 1], x[idx, 2])
+                up = (gap - gap0[idx] > 0.5 * dp) & np.isnan(t_lift)
+                t_lift[up] = float(st.attrs["time"])
+            if with_volume:
+                jv = st["deformed_volume"][:].ravel()[order]
+                volumes.setdefault("time", []).append(float(st.attrs["time"]))
+                for r in np.unique(reg0):
+                    volumes.setdefault(int(r), []).append(float(jv[reg0 == r].sum()))
+        regions = {}
         for label, k in (("start", steps[0]), ("end", steps[-1])):
             st = f["steps"][k]
             if "region" in st:
                 reg = st["region"][:].ravel()
                 regions[label] = {int(r): int((reg == r).sum()) for r in np.unique(reg)}
-        # Each region's deformed volume sum J V (J = det F) at every output time: kappa (2-10 kPa) is 8x the
-        # shear modulus and the pressure differences over the clot are ~ rho U^2 ~ 1 kPa, so the volume may
-        # change by a few per cent while the flow starts, not more.
-        if "deformed_volume" in s0 and "region" in s0:
-            reg = s0["region"][:].ravel()[np.argsort(s0["id"][:].ravel())]
-            for k in steps:
-                st = f["steps"][k]
-                jv = st["deformed_volume"][:].ravel()[np.argsort(st["id"][:].ravel())]
-                volumes.setdefault("time", []).append(float(st.attrs["time"]))
-                for r in np.unique(reg):
-                    volumes.setdefault(int(r), []).append(float(jv[reg == r].sum()))
     return x0[idx, 0], t_lift, regions, volumes
 
 
@@ -388,6 +388,21 @@ def run_one(a, ka, flow):
                 cost=cost)
 
 
+def finish_axes(ax, xlabel, ylabel, title):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+
+
+def save(fig, path):
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def plot(rows, prefix):
     import matplotlib
     matplotlib.use("Agg")
@@ -404,9 +419,7 @@ def plot(rows, prefix):
     ax1.set_ylim(0, 1.02)
     ax1.legend(fontsize=7, loc="center right")
     ax1.set_title("clot surface damage (paper Fig. 10(d), 13(a))")
-    fig.tight_layout()
-    fig.savefig(prefix + "_dG.png", dpi=90)
-    plt.close(fig)
+    names = [save(fig, prefix + "_dG.png")]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for k, r in enumerate(rows):
         if len(r["x_axis"]):
@@ -416,14 +429,9 @@ def plot(rows, prefix):
         if len(r["x_lift"]):
             ax.plot(r["x_lift"] * 1e3, r["t_lift"], "s--", ms=3, mfc="none", color=f"C{k}",
                     label=f"lift-off, {'heterogeneous' if r['hetero'] else 'homogeneous'} k_a = {r['ka'] / 1e3:g} kPa")
-    ax.set_xlabel("initial x of the wall particle on y = 0 [mm] (flow: +x)")
-    ax.set_ylabel("detachment time [s]")
-    ax.set_title("detachment (d_G >= 0.9, o) and lift-off (> d_p/2, s) along the clot", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(prefix + "_detach_x.png", dpi=90)
-    plt.close(fig)
-    names = [f"{prefix}_dG.png", f"{prefix}_detach_x.png"]
+    finish_axes(ax, "initial x of the wall particle on y = 0 [mm] (flow: +x)", "detachment time [s]",
+                "detachment (d_G >= 0.9, o) and lift-off (> d_p/2, s) along the clot")
+    names.append(save(fig, prefix + "_detach_x.png"))
     ramp = [r for r in rows if r["flow"] == "ramp" and not r["hetero"]]
     if len(ramp) >= 2:  # Fig. 13(a): the flow rate at detachment against k_a
         fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -443,14 +451,9 @@ def plot(rows, prefix):
         ticks = [2, 4, 6, 8, 10, 20, 40, 60, 100]
         ax.set_xticks(ticks)
         ax.set_xticklabels([str(t) for t in ticks])
-        ax.set_xlabel("adhesive constant k_a [kPa]")
-        ax.set_ylabel("flow rate at detachment [L/min]")
-        ax.set_title("detachment flow rate against k_a (paper Fig. 13(a))", fontsize=9)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(prefix + "_qdet_ka.png", dpi=90)
-        plt.close(fig)
-        names.append(prefix + "_qdet_ka.png")
+        finish_axes(ax, "adhesive constant k_a [kPa]", "flow rate at detachment [L/min]",
+                    "detachment flow rate against k_a (paper Fig. 13(a))")
+        names.append(save(fig, prefix + "_qdet_ka.png"))
     print("plots: " + ", ".join(names))
 
 
@@ -554,11 +557,12 @@ def main():
             if not r["ux_mean"] > 0:
                 bad.append(f"{r['name']}: the clot did not move downstream (mean u_x = {r['ux_mean']:.3g} m)")
             # kappa / (pressure differences over the clot, ~ rho U^2) ~ 10-20: a few per cent at most
-            for reg, v in volume_changes(r).items():
+            changes = volume_changes(r)
+            for reg, v in changes.items():
                 if not abs(v["max_rel"]) < 0.10:
                     bad.append(f"{r['name']}: region {reg} volume changed by {100 * v['max_rel']:+.1f} % "
                                f"(t = {v['t_max']:.3f} s; allowed +-10 %)")
-            if not volume_changes(r):
+            if not changes:
                 bad.append(f"{r['name']}: no deformed_volume in the particle output")
         for r in rows:
             print(f"{r['name']}: d_G end {r['dg_final']:.3f}, t_detach {r['t_detach']:.4f} s, max radius "
