@@ -696,11 +696,14 @@ class EngineRun {
     } catch (const std::exception& e) {
       cpl::abort_job(side, e.what(), 5);
     }
-    // Keep the newest run.checkpoint_keep.
+    // Keep the newest run.checkpoint_keep; remove what a killed earlier run left half-written (restart
+    // never reads those: list_checkpoints takes only complete *.h5 files).
     auto all = output::list_checkpoints(checkpoint_dir(), cfg_.run.name);
     std::error_code ec;
     for (std::size_t k = 0; k + static_cast<std::size_t>(cfg_.run.checkpoint_keep) < all.size(); ++k)
       fs::remove(all[k].path, ec);
+    if (const int n = output::remove_interrupted_checkpoints(checkpoint_dir(), cfg_.run.name))
+      std::printf("[tfsi engine] removed %d interrupted checkpoint write(s) of an earlier run\n", n);
     std::printf("[tfsi engine] checkpoint at t = %.9g s (step %ld): %s\n", t, step, path.c_str());
     std::fflush(stdout);
   }

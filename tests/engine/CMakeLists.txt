@@ -37,6 +37,12 @@ set_tests_properties(engine.output_np2 engine.output_np3 engine.output_sigkill_n
 set_tests_properties(engine.output_np1 engine.output_np2 engine.output_np3 engine.output_sigkill_np1
                      engine.output_sigkill_np2 PROPERTIES TIMEOUT 120)
 
+# --- checkpoint files (serial) ---------------------------------------------------------------------
+add_executable(test_engine_checkpoint test_checkpoint.cpp)
+target_link_libraries(test_engine_checkpoint PRIVATE tfsi_output tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.checkpoint COMMAND test_engine_checkpoint)
+set_tests_properties(engine.checkpoint PROPERTIES LABELS engine)
+
 # --- rigid clouds and their transfer (engine core) ------------------------------------------------
 add_executable(test_engine_rigid_cloud test_rigid_cloud.cpp)
 target_link_libraries(test_engine_rigid_cloud PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)

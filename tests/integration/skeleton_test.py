@@ -243,6 +243,10 @@ def scenario_restart(tfsi, work, solid_force="slip"):
     cd = os.path.join(half, "case", "system", "controlDict")
     text = open(cd).read()
     open(cd, "w").write(re.sub(r"\nendTime\s+[^;]+;", "\nendTime 0.4;", text))
+    # What a run killed while writing a checkpoint leaves (integration.failure.engine_killed): a later, partial
+    # file. The restart must not read it, and its first checkpoint must remove it.
+    stale = os.path.join(half, "output", "checkpoints", ck[-1].split("_checkpoint_")[0] + "_checkpoint_000009999.h5.tmp")
+    open(stale, "wb").write(b"\x89HDF\r\n\x1a\n partial")
     cmd = [tfsi, "run", "-n", "1", "-m", "2", "--timeout", "300", "--restart", half]
     r = subprocess.run(cmd, capture_output=True, text=True)
     check(r.returncode == 0, f"tfsi run --restart exits 0 ({r.stderr.strip()[-400:]})")
@@ -250,6 +254,8 @@ def scenario_restart(tfsi, work, solid_force="slip"):
         return
     log = open(os.path.join(half, "log.tfsi")).read()
     check("restart from" in log, "the engine reports the checkpoint it restarted from")
+    check(not os.path.exists(stale) and "interrupted checkpoint write" in log,
+          "the restarted run removed the interrupted checkpoint write it found, and said so")
 
     def state(run):
         with h5py.File(os.path.join(run, "output", "deformable.h5"), "r") as f:
@@ -483,8 +489,13 @@ def scenario_kill(tfsi, work, who):
         check(len(f["steps"]) >= 1, "the HDF5 output of the killed run still opens with its completed outputs")
     # The checkpoint taken at t = 0.1 s (the first OpenFOAM write time; the kill came later) is complete.
     ckdir = os.path.join(out, "output", "checkpoints")
-    cks = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
-    check(len(cks) >= 1 and not any(c.endswith(".tmp") for c in cks), f"the killed run left its checkpoint(s) {cks}")
+    # A kill that lands while a checkpoint is being written leaves that one as <name>.h5.tmp (restart reads
+    # only complete *.h5 files; the next run's first checkpoint removes it); every *.h5 must be complete.
+    files = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
+    cks = [c for c in files if c.endswith(".h5")]
+    partial = [c for c in files if c.endswith(".h5.tmp")]
+    check(len(cks) >= 1 and len(cks) + len(partial) == len(files) and len(partial) <= 1,
+          f"the killed run left complete checkpoint(s) {cks} and at most one interrupted write {partial}")
     for c in cks:
         with h5py.File(os.path.join(ckdir, c), "r") as f:
             check(float(f.attrs["time"]) > 0 and "rigid" in f["real"], f"checkpoint {c} opens and holds the particles")

@@ -149,4 +149,20 @@ std::vector<CheckpointEntry> list_checkpoints(const std::string& dir, const std:
   return out;
 }
 
+int remove_interrupted_checkpoints(const std::string& dir, const std::string& run) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  const std::string prefix = run + "_checkpoint_", suffix = ".h5.tmp";
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > prefix.size() + suffix.size() && name.rfind(prefix, 0) == 0 &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      stale.push_back(e.path());
+  }
+  int removed = 0;
+  for (const auto& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
+}
+
 }  // namespace tfsi::output

@@ -37,6 +37,10 @@ struct CheckpointEntry {
   std::string path;
 };
 std::vector<CheckpointEntry> list_checkpoints(const std::string& dir, const std::string& run);
+// Removes what an interrupted write_checkpoint of run `run` left in `dir` (<run>_checkpoint_*.h5.tmp: a
+// process killed while writing cannot remove its own). Serial; returns how many files it removed.
+// Call it only where no checkpoint of this run is being written.
+int remove_interrupted_checkpoints(const std::string& dir, const std::string& run);
 // The file name of the checkpoint taken at `step`.
 std::string checkpoint_path(const std::string& dir, const std::string& run, std::int64_t step);
 
