@@ -96,16 +96,11 @@ boundaryField { lid { type zeroGradient; } outer { type zeroGradient; } frontAnd
 def make_config(path, name):
     # 2D: the mesh is one cell of depth d_p thick and the walls one particle layer deep, so each particle
     # cuboid spans the depth exactly.
-    write(path, f"""version: 1
-run: {{name: {name}, output_dir: output, progress: plain}}
-fluid: {{rho: 1000}}
-particles: {{spacing: {DP}}}
-forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
-bodies:
+    write(path, fc.rigid_config(name, DP, f"""\
   - {{name: left, kind: static, shape: {{type: box, min: [{-WALL}, {-WALL}, 0], max: [0, {L}, {DP}]}}}}
   - {{name: right, kind: static, shape: {{type: box, min: [{L}, {-WALL}, 0], max: [{L + WALL}, {L}, {DP}]}}}}
   - {{name: bottom, kind: static, shape: {{type: box, min: [0, {-WALL}, 0], max: [{L}, 0, {DP}]}}}}
-""")
+"""))
 
 
 def patch_flux(path, patch):

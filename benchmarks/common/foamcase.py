@@ -21,6 +21,20 @@ def write(path, text):
         f.write(text)
 
 
+def rigid_config(name, dx, bodies, diagnostics=""):
+    """The engine run config of a rigid-body benchmark (docs/config.md): plain progress output, rho 1000, power
+    sharpening 1.2 (docs/forcing.md). bodies: the YAML list under `bodies:`, one item per line, indented by two
+    spaces; diagnostics: the flow mapping's contents, or "" for none."""
+    diag = f"diagnostics: {{{diagnostics}}}\n" if diagnostics else ""
+    return f"""version: 1
+run: {{name: {name}, output_dir: output, progress: plain}}
+fluid: {{rho: 1000}}
+particles: {{spacing: {dx}}}
+forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
+{diag}bodies:
+{bodies}"""
+
+
 P_SOLVERS = {
     "pcg": "solver PCG; preconditioner DIC;",
     # Agglomerated algebraic multigrid: the same solution to the tolerance. Not faster here: on the 110,700-cell

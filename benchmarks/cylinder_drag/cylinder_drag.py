@@ -54,17 +54,11 @@ boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uni
 
 
 def make_config(path, name, dx):
-    fc.write(path, f"""version: 1
-run: {{name: {name}, output_dir: output, progress: plain}}
-fluid: {{rho: 1000}}
-particles: {{spacing: {dx}}}
-forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
-diagnostics: {{reference_velocity: {U}, reference_area: {D * dx}, drag_direction: [1, 0, 0], lift_direction: [0, 1, 0]}}
-bodies:
-  - name: cylinder
+    fc.write(path, fc.rigid_config(name, dx, f"""  - name: cylinder
     kind: static
     shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {dx}], radius: {D / 2}}}
-""")
+""", diagnostics=f"reference_velocity: {U}, reference_area: {D * dx}, drag_direction: [1, 0, 0], "
+                 "lift_direction: [0, 1, 0]"))
 
 
 def strouhal(t, cl):

@@ -71,17 +71,11 @@ boundaryField { farfield { type zeroGradient; } frontAndBack { type empty; } }
 
 
 def make_config(path, name, dx):
-    fc.write(path, f"""version: 1
-run: {{name: {name}, output_dir: output, progress: plain}}
-fluid: {{rho: 1000}}
-particles: {{spacing: {dx}}}
-forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
-bodies:
-  - name: cylinder
+    fc.write(path, fc.rigid_config(name, dx, f"""  - name: cylinder
     kind: prescribed
     shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {dx}], radius: {D / 2}}}
     motion: {{amplitude: [{-UM}, 0, 0], frequency: {F}}}
-""")
+"""))
 
 
 def reference():

@@ -112,18 +112,11 @@ boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uni
 
 
 def make_config(path, name, dx):
-    fc.write(path, f"""version: 1
-run: {{name: {name}, output_dir: output, progress: plain}}
-fluid: {{rho: 1000}}
-particles: {{spacing: {dx}}}
-forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
-diagnostics: {{reference_velocity: {U}, reference_area: {math.pi * D * D / 4}, drag_direction: [1, 0, 0],
-              lift_direction: [0, 1, 0]}}
-bodies:
-  - name: sphere
+    fc.write(path, fc.rigid_config(name, dx, f"""  - name: sphere
     kind: static
     shape: {{type: sphere, centre: [0, 0, 0], radius: {D / 2}}}
-""")
+""", diagnostics=f"reference_velocity: {U}, reference_area: {math.pi * D * D / 4}, drag_direction: [1, 0, 0], "
+                 "lift_direction: [0, 1, 0]"))
 
 
 def reference():

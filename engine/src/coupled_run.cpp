@@ -112,7 +112,7 @@ class EngineRun {
       last_subcycles_ = advance_pd(t, dt);  // uses up_ from hydrodynamic_forces at time t
       cost_.pd += lap(t0);
       check_substeps(step + 1, t + dt);
-      refresh_solid();
+      if (!static_solid_) refresh_solid();  // a static scene's particles never move: solid_ holds
       track_detachment(t + dt);
       check_finite(step + 1, t + dt);
       check_kinetic_energy(step + 1, t + dt);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "nosb_kernels.hpp"
+#include "tfsi/pd/cell_list.hpp"
 #include "tfsi/pd/laws.hpp"
 #include "tfsi/pd/mat3.hpp"
 
@@ -13,64 +14,6 @@ namespace tfsi::pd {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-
-// Uniform cell list over points (cell size h >= search radius), used once per build.
-struct CellList {
-  double lo[3], h;
-  long nc[3];
-  std::vector<std::size_t> start;
-  std::vector<std::int32_t> idx;
-  long cell_of(double p, int k) const {
-    long c = static_cast<long>(std::floor((p - lo[k]) / h));
-    return std::clamp(c, 0L, nc[k] - 1);
-  }
-  void build(const double* p, std::size_t n, double hh) {
-    h = hh;
-    double hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = 1e300;
-      hi[k] = -1e300;
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], p[3 * i + k]);
-        hi[k] = std::max(hi[k], p[3 * i + k]);
-      }
-    if (n == 0)
-      for (int k = 0; k < 3; ++k) lo[k] = hi[k] = 0.0;
-    for (int k = 0; k < 3; ++k) nc[k] = std::max(1L, static_cast<long>(std::floor((hi[k] - lo[k]) / h)) + 1);
-    const std::size_t ncell = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
-    start.assign(ncell + 1, 0);
-    std::vector<std::size_t> cid(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      cid[i] = static_cast<std::size_t>((cell_of(p[3 * i], 0) * nc[1] + cell_of(p[3 * i + 1], 1)) * nc[2] +
-                                        cell_of(p[3 * i + 2], 2));
-      ++start[cid[i] + 1];
-    }
-    for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
-    idx.resize(n);
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) idx[fill[cid[i]]++] = static_cast<std::int32_t>(i);
-  }
-  // Calls fn(j) for every point in the cells overlapping the box [q - r, q + r].
-  template <class Fn>
-  void visit(const double q[3], double r, Fn&& fn) const {
-    long c0[3], c1[3];
-    for (int k = 0; k < 3; ++k) {
-      c0[k] = static_cast<long>(std::floor((q[k] - r - lo[k]) / h));
-      c1[k] = static_cast<long>(std::floor((q[k] + r - lo[k]) / h));
-      c0[k] = std::max(c0[k], 0L);
-      c1[k] = std::min(c1[k], nc[k] - 1);
-      if (c0[k] > c1[k]) return;
-    }
-    for (long a = c0[0]; a <= c1[0]; ++a)
-      for (long b = c0[1]; b <= c1[1]; ++b)
-        for (long c = c0[2]; c <= c1[2]; ++c) {
-          const std::size_t cell = static_cast<std::size_t>((a * nc[1] + b) * nc[2] + c);
-          for (std::size_t s = start[cell]; s < start[cell + 1]; ++s) fn(static_cast<std::size_t>(idx[s]));
-        }
-  }
-};
 
 double influence(Influence w, double len, double delta) { return w == Influence::Constant ? 1.0 : delta / len; }
 
@@ -411,16 +354,7 @@ void Model::add_anchors(const std::vector<double>& xa, double volume) {
     }
   }
   // Cell list over anchors for the collision search (50), cell size r_c.
-  const double rc = opt_.collision_radius_factor * opt_.dp;
-  CellList cc;
-  cc.build(xa_.data(), na, rc);
-  ac_h_ = cc.h;
-  for (int k = 0; k < 3; ++k) {
-    ac_n_[k] = cc.nc[k];
-    ac_lo_[k] = cc.lo[k];
-  }
-  ac_start_ = std::move(cc.start);
-  ac_idx_ = std::move(cc.idx);
+  anchor_cells_.build(xa_.data(), na, opt_.collision_radius_factor * opt_.dp);
   forces_stale_ = true;
 }
 
@@ -528,44 +462,30 @@ void Model::compute_forces() {
     for (std::size_t i = 0; i < n_; ++i) {
       if (motion_[i] >= 0) continue;
       const double* yi = &y_[3 * i];
-      long c0[3], c1[3];
-      bool empty = false;
-      for (int k = 0; k < 3; ++k) {
-        c0[k] = std::max(0L, static_cast<long>(std::floor((yi[k] - rc - ac_lo_[k]) / ac_h_)));
-        c1[k] = std::min(ac_n_[k] - 1, static_cast<long>(std::floor((yi[k] + rc - ac_lo_[k]) / ac_h_)));
-        if (c0[k] > c1[k]) empty = true;
-      }
-      if (empty) continue;
-      for (long a = c0[0]; a <= c1[0]; ++a)
-        for (long bb = c0[1]; bb <= c1[1]; ++bb)
-          for (long c = c0[2]; c <= c1[2]; ++c) {
-            const std::size_t cell = static_cast<std::size_t>((a * ac_n_[1] + bb) * ac_n_[2] + c);
-            for (std::size_t s = ac_start_[cell]; s < ac_start_[cell + 1]; ++s) {
-              const std::size_t j = static_cast<std::size_t>(ac_idx_[s]);
-              const double e[3] = {yi[0] - xa_[3 * j], yi[1] - xa_[3 * j + 1], yi[2] - xa_[3 * j + 2]};
-              const double r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-              if (r > rc || r <= 0.0) continue;
-              bool bonded = false;
-              if (ka_[i] > 0.0)
-                for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b)
-                  if (static_cast<std::size_t>(a_nbr_[b]) == j && a_mu_[b] > 0.0) {
-                    bonded = true;
-                    break;
-                  }
-              if (bonded) continue;
-              // (50): factor max(1 - r / r_c, 0), repulsive along (y_P - x_a)/|y_P - x_a|.
-              double fn = (1.0 - r / rc) * c18 * kb_[i] * va_[j];
-              if (opt_.contact_damping > 0.0) {
-                // Normal dashpot on the spring of stiffness k = c18 k_b V_a / r_c per unit volume; the
-                // velocity is the sub-step's start value (explicit, stable: c dt / rho <= zeta, stable_dt).
-                const double vn = (v_[3 * i] * e[0] + v_[3 * i + 1] * e[1] + v_[3 * i + 2] * e[2]) / r;
-                const double k = c18 * kb_[i] * va_[j] / rc;
-                fn = std::max(0.0, fn - 2.0 * opt_.contact_damping * std::sqrt(k * rho_[i]) * vn);
-              }
-              const double c = fn / r;
-              for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
+      anchor_cells_.visit(yi, rc, [&](std::size_t j) {
+        const double e[3] = {yi[0] - xa_[3 * j], yi[1] - xa_[3 * j + 1], yi[2] - xa_[3 * j + 2]};
+        const double r = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        if (r > rc || r <= 0.0) return;
+        bool bonded = false;
+        if (ka_[i] > 0.0)
+          for (std::size_t b = a_off_[i]; b < a_off_[i + 1]; ++b)
+            if (static_cast<std::size_t>(a_nbr_[b]) == j && a_mu_[b] > 0.0) {
+              bonded = true;
+              break;
             }
-          }
+        if (bonded) return;
+        // (50): factor max(1 - r / r_c, 0), repulsive along (y_P - x_a)/|y_P - x_a|.
+        double fn = (1.0 - r / rc) * c18 * kb_[i] * va_[j];
+        if (opt_.contact_damping > 0.0) {
+          // Normal dashpot on the spring of stiffness k = c18 k_b V_a / r_c per unit volume; the
+          // velocity is the sub-step's start value (explicit, stable: c dt / rho <= zeta, stable_dt).
+          const double vn = (v_[3 * i] * e[0] + v_[3 * i + 1] * e[1] + v_[3 * i + 2] * e[2]) / r;
+          const double k = c18 * kb_[i] * va_[j] / rc;
+          fn = std::max(0.0, fn - 2.0 * opt_.contact_damping * std::sqrt(k * rho_[i]) * vn);
+        }
+        const double c = fn / r;
+        for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
+      });
     }
   }
   forces_stale_ = false;
@@ -816,8 +736,8 @@ std::size_t Model::memory_bytes() const {
                   vb(kappa_) + vb(rho_) + vb(s1_) + vb(s2_) + vb(ka_) + vb(kb_) + vb(s1a_) + vb(s2a_) + vb(motion_);
   s += vb(Kinv_) + vb(kmin_) + vb(Kl_) + vb(Nl_) + vb(F_) + vb(P_) + vb(G_) + vb(d_) + vb(dg_) + vb(sumv_) + vb(kdirty_) + vb(kbad_);
   s += vb(off_) + vb(nbr_) + vb(wv_) + vb(ilen_) + vb(mu_);
-  s += vb(xa_) + vb(va_) + vb(a_off_) + vb(a_nbr_) + vb(a_wv_) + vb(a_ilen_) + vb(a_mu_) + vb(sumva_) + vb(ac_start_) +
-       vb(ac_idx_);
+  s += vb(xa_) + vb(va_) + vb(a_off_) + vb(a_nbr_) + vb(a_wv_) + vb(a_ilen_) + vb(a_mu_) + vb(sumva_) +
+       vb(anchor_cells_.start) + vb(anchor_cells_.idx);
   return s;
 }
 

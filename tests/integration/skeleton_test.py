@@ -91,6 +91,14 @@ def final_velocity(out, nf, t="0.5"):
     return np.vstack([read_internal_vectors(os.path.join(case, f"processor{r}", t, "U")) for r in range(nf)])
 
 
+def final_particles(out, run, *fields):
+    """The last particle output of run `run` in `out`: its time and the named fields ordered by particle id."""
+    with h5py.File(os.path.join(out, "output", f"{run}.h5"), "r") as f:
+        last = f["steps"][sorted(f["steps"].keys())[-1]]
+        order = np.argsort(last["id"][:])
+        return float(last.attrs["time"]), [last[k][:][order] for k in fields]
+
+
 def mesh_cells(case):
     owner = open(os.path.join(case, "constant", "polyMesh", "owner")).read()
     return int(re.search(r"nCells:\s*(\d+)", owner).group(1))
@@ -163,10 +171,8 @@ def scenario_deformable(tfsi, work):
         check(p.returncode == 0, f"deformable M={nm}: the job exits 0 ({p.stderr.strip()[-300:]})")
         if p.returncode != 0:
             return
-        with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
-            last = f["steps"][sorted(f["steps"].keys())[-1]]
-            order = np.argsort(last["id"][:])
-            states[nm] = (last["position"][:][order], last["velocity"][:][order], final_velocity(out, 2))
+        _, (x, v) = final_particles(out, "deformable", "position", "velocity")
+        states[nm] = (x, v, final_velocity(out, 2))
     (x1, v1, u1), (x2, v2, u2) = states[1], states[2]
     dx = np.abs(x1 - x2).max()
     dv = np.abs(v1 - v2).max() / max(np.abs(v1).max(), 1e-300)
@@ -190,10 +196,7 @@ def scenario_deformable_transport(tfsi, work):
     check(p.returncode == 0, f"the 3 s deformable run exits 0 ({p.stderr.strip()[-300:]})")
     if p.returncode != 0:
         return
-    with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
-        last = f["steps"][sorted(f["steps"].keys())[-1]]
-        x, v = last["position"][:], last["velocity"][:]
-        t = float(last.attrs["time"])
+    t, (x, v) = final_particles(out, "deformable", "position", "velocity")
     c, vm = x.mean(0), v.mean(0)
     speed = np.linalg.norm(v, axis=1).max()
     print(f"deformable transport: t = {t}, centroid {c.round(4)}, mean v {vm.round(4)}, max |v| {speed:.3g}, "
@@ -356,10 +359,8 @@ def scenario_fluid_ranks(tfsi, work):
                                capture_output=True, text=True,
                                env={**os.environ, "WM_PROJECT_DIR": os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam")})
             check(r.returncode == 0, f"reconstructPar of the N={nf} run ({r.stderr.strip()[-200:]})")
-        with h5py.File(os.path.join(out, "output", "deformable.h5"), "r") as f:
-            last = f["steps"][sorted(f["steps"].keys())[-1]]
-            o = np.argsort(last["id"][:])
-            res[nf] = (last["displacement"][:][o], final_velocity(out, 1, "0.2"))
+        _, (disp,) = final_particles(out, "deformable", "displacement")
+        res[nf] = (disp, final_velocity(out, 1, "0.2"))
     (d1, u1), (d2, u2) = res[1], res[2]
     dd = np.abs(d1 - d2).max() / np.abs(d1).max()
     du = np.abs(u1 - u2).max() / np.abs(u1).max()

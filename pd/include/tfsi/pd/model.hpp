@@ -11,6 +11,7 @@
 #include <functional>
 #include <vector>
 
+#include "tfsi/pd/cell_list.hpp"
 #include "tfsi/pd/material.hpp"
 #include "tfsi/pd/shape.hpp"
 
@@ -209,12 +210,7 @@ class Model {
   std::vector<std::int32_t> a_nbr_;
   std::vector<double> a_wv_, a_ilen_, a_mu_;
   std::vector<double> sumva_;
-  // anchor cell list for collisions
-  double ac_h_ = 0.0;
-  long ac_n_[3] = {0, 0, 0};
-  double ac_lo_[3] = {0, 0, 0};
-  std::vector<std::size_t> ac_start_;
-  std::vector<std::int32_t> ac_idx_;
+  CellList anchor_cells_;  // anchors binned by r_c for the collision search (50)
 };
 
 }  // namespace tfsi::pd
