@@ -166,7 +166,7 @@ X_SPLIT = 4.82e-3
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
-                relaxation=None):
+                relaxation=None, internal_fluid=None):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -175,6 +175,7 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
     stab = "" if stab_scale is None else f", stabilisation_scale: {stab_scale}"
     cdamp = "" if contact_damping is None else f", contact_damping: {contact_damping}"
     relax = "" if relaxation is None else f", reaction_relaxation: {relaxation}"
+    relax += "" if internal_fluid is None else f", internal_fluid: {internal_fluid}"
     # Anchor layer thickness (default: the horizon, 3 layers); the paper's Fig. 10(a) may show a single layer.
     thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
@@ -303,11 +304,9 @@ def volume_changes(r):
     return out
 
 
-# coupling.reaction_relaxation of the heterogeneous clot: its very soft region (G 250 Pa, kappa 2 kPa) grows
-# slowly unstable with the engine's default w = 0.1 (fastest particle 0.66 m/s at 0.4 s, 8 m/s at 0.8 s) and
-# settles with 0.03 (below 0.002 m/s from 0.36 s on). The price is a lag of about dt / w in the force
-# (docs/validation.md): 4 kPa homogeneous at 5 L/min detaches at 0.071 s with w = 0.03, 0.055 s with 0.1.
-HETERO_RELAXATION = 0.03
+# The heterogeneous clot's very soft region (G 250 Pa, kappa 2 kPa) grew slowly unstable at the engine's
+# w = 0.1 with coupling.internal_fluid particle (fastest particle 0.66 m/s at 0.4 s, 8 m/s at 0.8 s; w = 0.03 was
+# needed, lagging the force by ~dt / w); with the default internal_fluid rigid (session 6) it settles at w = 0.1.
 
 
 def run_one(a, ka, flow):
@@ -324,8 +323,10 @@ def run_one(a, ka, flow):
         tag += f"_w{a.w:g}".replace(".", "p")
     if a.contact_damping is not None:
         tag += f"_cd{a.contact_damping:g}".replace(".", "p")
+    if a.internal_fluid is not None:
+        tag += f"_if{a.internal_fluid}"
     name = "demo" if a.demo else f"tobin_{tag}"
-    relax = a.w if a.w is not None else (HETERO_RELAXATION if a.hetero else None)
+    relax = a.w
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     table = flow_table(flow, a.t_end, a.startup)
@@ -337,7 +338,7 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=relax)
+                relaxation=relax, internal_fluid=a.internal_fluid)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -482,7 +483,9 @@ def main():
     ap.add_argument("--damping", type=float, default=0.0, help="pd.damping theta [1/s] (the paper's gamma = theta dt / 2)")
     ap.add_argument("--relaxation", type=float, nargs="+", default=None,
                     help="coupling.reaction_relaxation w of the reaction force, one run per value (default: the "
-                         f"engine's, 0.1; {HETERO_RELAXATION} with --hetero)")
+                         "engine's, 0.1)")
+    ap.add_argument("--internal-fluid", choices=["rigid", "particle", "none"], default=None,
+                    help="coupling.internal_fluid (default: the engine's, rigid)")
     ap.add_argument("--contact-damping", type=float, default=None,
                     help="pd.contact_damping, the damping ratio of the wall collision springs (50) (default: the engine's)")
     ap.add_argument("--anchor-layers", type=float, default=None,

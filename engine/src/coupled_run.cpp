@@ -3,6 +3,7 @@
 #include "pd_material.hpp"
 #include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
+#include "rigid_projection.hpp"
 #include "wall_anchors.hpp"
 #include "tfsi/coupling/protocol.hpp"
 #include "tfsi/output/checkpoint.hpp"
@@ -958,7 +959,11 @@ class EngineRun {
   // Two corrections make it usable at rho_s ~ rho_f (the beam of Section 3.5 blew up without them):
   //  * internal fluid: the forcing of the last step also accelerated the fluid inside the body with it,
   //    rho_f (v^n - v^(n-1))/dt per unit volume, which is no force of the fluid on the body (Kempe & Froehlich
-  //    2012, the term rho_f d/dt int_body u dV): v^n - v^(n-1) is added to the target of (32);
+  //    2012, the terms rho_f d/dt int_body u dV and rho_f d/dt int_body r x u dV): coupling.internal_fluid
+  //    rigid (default) adds the rigid-body part of v^n - v^(n-1) over the body (rigid_projection.hpp) to the
+  //    target of (32), particle adds each particle's own. Fed back per particle, the one-step-old increment of a
+  //    very soft body (the heterogeneous clot's G 250 Pa region) drove a slowly growing deformation; the rigid
+  //    part carries the whole-body inertia the term is for and none of the deformation;
   //  * under-relaxation of the force: the target's excess over v, d = u_r - v, is relaxed in time,
   //    d <- (1 - w) d_prev + w d with w = coupling.reaction_relaxation. Explicitly fed back, the interior
   //    pressure of a deforming body (rAU -> 0 in fully solid cells) gives a mode that flips sign every step and
@@ -966,19 +971,42 @@ class EngineRun {
   //    was marginal on the coarse beam). The steady force is unchanged. w = 0.5 still let the mode ring on a
   //    wall-attached clot as the flow grew (force fluctuations 2-5x the mean lift, which peeled the adhesion)
   //    and made the very soft region of the heterogeneous clot unstable at 0.19 s; w = 0.1 (default) keeps the
-  //    attached clot's force smooth, delays the soft region's instability to about 0.9 s (not cured) and
-  //    leaves the beam's steady deflection unchanged (docs/validation.md, docs/stability.md).
+  //    attached clot's force smooth and leaves the beam's steady deflection unchanged (with internal_fluid
+  //    particle it only delayed the soft region's instability to about 0.9 s; docs/validation.md, stability.md).
 
   void add_reaction_corrections(std::vector<double>& up) {
     const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
+    const config::InternalFluid internal = cfg_.coupling.internal_fluid;
+    // internal_fluid rigid: per body the rigid-body part of v^n - v^(n-1) over all its particles (all ranks;
+    // collective on every step, also on a rank without particles, whose `first` stays true).
+    std::vector<RigidIncrement> rigid(cfg_.bodies.size());
+    if (internal == config::InternalFluid::Rigid) {
+      std::vector<RigidMoments> local(cfg_.bodies.size()), global(cfg_.bodies.size());
+      for (std::size_t p = 0; p < solid_.size(); ++p) {
+        const auto prev = v_prev_.find(solid_.id[p]);
+        if (prev == v_prev_.end()) continue;
+        const double* v = &solid_.v[3 * p];
+        const double dv[3] = {v[0] - prev->second[0], v[1] - prev->second[1], v[2] - prev->second[2]};
+        local[static_cast<std::size_t>(solid_.body[p])].add(&solid_.x[3 * p], dv);
+      }
+      MPI_Allreduce(local.data()->data(), global.data()->data(),
+                    static_cast<int>(local.size()) * RigidMoments::size, MPI_DOUBLE, MPI_SUM, app_);
+      for (std::size_t b = 0; b < global.size(); ++b) rigid[b] = rigid_fit(global[b]);
+    }
     for (std::size_t p = 0; p < solid_.size(); ++p) {
       const double* v = &solid_.v[3 * p];
       const std::int64_t id = solid_.id[p];
       const auto prev = v_prev_.find(id);
       std::array<double, 3>& d = d_relaxed_[id];  // zero for a particle not seen before
+      std::array<double, 3> inner{0.0, 0.0, 0.0};  // v^n - v^(n-1) of the fluid inside, as internal_fluid says
+      if (prev != v_prev_.end()) {
+        if (internal == config::InternalFluid::Particle)
+          for (int k = 0; k < 3; ++k) inner[k] = v[k] - prev->second[k];
+        else if (internal == config::InternalFluid::Rigid)
+          inner = rigid[static_cast<std::size_t>(solid_.body[p])].at(&solid_.x[3 * p]);
+      }
       for (int k = 0; k < 3; ++k) {
-        double dk = first ? 0.0 : up[3 * p + k] - v[k];
-        if (prev != v_prev_.end()) dk += v[k] - prev->second[k];
+        const double dk = (first ? 0.0 : up[3 * p + k] - v[k]) + inner[k];
         const double w = cfg_.coupling.reaction_relaxation;
         d[k] = (1 - w) * d[k] + w * dk;
         up[3 * p + k] = v[k] + d[k];

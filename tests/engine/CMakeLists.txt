@@ -49,6 +49,12 @@ target_link_libraries(test_engine_rigid_cloud PRIVATE tfsi_engine_core tfsi_catc
 add_test(NAME engine.rigid_cloud COMMAND test_engine_rigid_cloud)
 set_tests_properties(engine.rigid_cloud PROPERTIES LABELS engine)
 
+# --- rigid part of a velocity-increment field (engine core: the reaction force's inner-fluid inertia) -------
+add_executable(test_engine_rigid_projection test_rigid_projection.cpp)
+target_link_libraries(test_engine_rigid_projection PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.rigid_projection COMMAND test_engine_rigid_projection)
+set_tests_properties(engine.rigid_projection PROPERTIES LABELS engine)
+
 # --- wall anchors (engine core) ----------------------------------------------------------------------
 add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
 target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)

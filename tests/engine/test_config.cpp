@@ -104,6 +104,7 @@ TEST_CASE("minimal config: defaults and derived values", "[config]") {
   CHECK_FALSE(c.run.output_interval.has_value());
   CHECK(c.run.progress == ProgressMode::Auto);
   CHECK(c.coupling.timeout_s == 600.0);
+  CHECK(c.coupling.internal_fluid == InternalFluid::Rigid);
   CHECK(c.coupling.active_margin_derived);
   CHECK(c.coupling.active_margin == 2 * 0.02);
   CHECK(c.particles.horizon_ratio == 3.0);
@@ -207,7 +208,16 @@ TEST_CASE("error positions point at the offending text", "[config]") {
     CHECK(e.line == 7);
     CHECK(e.column == 3);
     CHECK(e.message.find("did you mean 'timeout_s'?") != std::string::npos);
-    CHECK(e.allowed == "timeout_s, active_margin, solid_force, reaction_relaxation");
+    CHECK(e.allowed == "timeout_s, active_margin, solid_force, reaction_relaxation, internal_fluid");
+  }
+  SECTION("coupling.internal_fluid: the three choices, and a bad one named with them") {
+    CHECK(parse_run_config(std::string(kMinimal) + "coupling: {internal_fluid: particle}\n", "/tmp/t.yaml")
+              .coupling.internal_fluid == InternalFluid::Particle);
+    CHECK(parse_run_config(std::string(kMinimal) + "coupling: {internal_fluid: none}\n", "/tmp/t.yaml")
+              .coupling.internal_fluid == InternalFluid::None);
+    const ConfigError e = error_of(std::string(kMinimal) + "coupling: {internal_fluid: mean}\n");
+    CHECK(e.key == "coupling.internal_fluid");
+    CHECK(e.allowed == "rigid, particle, none");
   }
   SECTION("syntax error: yaml-cpp's mark") {
     const ConfigError e = error_of("version: 1\nfluid: {rho: 1000\n");

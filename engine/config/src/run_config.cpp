@@ -172,6 +172,10 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   const std::string solid_force = coupling["solid_force"].as<std::string>();
   c.coupling.reaction_force = solid_force == "reaction";  // "auto" is resolved once the bodies are known
   c.coupling.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
+  const std::string internal = coupling["internal_fluid"].as<std::string>();
+  c.coupling.internal_fluid = internal == "particle" ? InternalFluid::Particle
+                              : internal == "none"   ? InternalFluid::None
+                                                     : InternalFluid::Rigid;
   c.coupling.active_margin_derived = !coupling["active_margin"];
   c.coupling.active_margin =
       c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
@@ -336,6 +340,10 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "active_margin", c.coupling.active_margin);
   e << YAML::Key << "solid_force" << YAML::Value << (c.coupling.reaction_force ? "reaction" : "slip");
   emit_num(e, "reaction_relaxation", c.coupling.reaction_relaxation);
+  e << YAML::Key << "internal_fluid" << YAML::Value
+    << (c.coupling.internal_fluid == InternalFluid::Particle ? "particle"
+        : c.coupling.internal_fluid == InternalFluid::None   ? "none"
+                                                             : "rigid");
   e << YAML::EndMap;
 
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;

@@ -114,12 +114,17 @@ struct RunSection {
   int checkpoint_keep = 2;
 };
 
+// coupling.internal_fluid: the inertia of the fluid inside a body, rho_f (v^n - v^(n-1)) / dt per unit volume,
+// taken out of the reaction force as the body's rigid motion (rigid), per particle (particle), or not (none).
+enum class InternalFluid { Rigid, Particle, None };
+
 struct CouplingSection {
   double timeout_s = 600.0;
   double active_margin = 0.0;          // m; resolved (2 * particles.spacing when not given)
   bool active_margin_derived = false;  // true when the default rule filled it in
   bool reaction_force = false;         // solid_force resolved: reaction (true) or slip (false)
   double reaction_relaxation = 0.1;    // reaction: under-relaxation weight of the force target
+  InternalFluid internal_fluid = InternalFluid::Rigid;  // reaction: how the inner fluid's inertia is removed
 };
 
 struct FluidSection {
