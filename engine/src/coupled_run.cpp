@@ -8,10 +8,12 @@
 #include "tfsi/coupling/protocol.hpp"
 #include "tfsi/output/checkpoint.hpp"
 #include "tfsi/output/particle_writer.hpp"
+#include "tfsi/pd/mat3.hpp"
 #include "tfsi/pd_mpi/distributed_model.hpp"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -505,11 +507,6 @@ class EngineRun {
     }
   }
 
-  static double det3(const double* F) {
-    return F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
-           F[2] * (F[3] * F[7] - F[4] * F[6]);
-  }
-
   // Deformed volume J V of every owned PD particle of solid_ (J = det F of the PD deformation gradient (10);
   // 0 for the rigid-cloud particles): summed over a region it is the region's current volume.
   std::vector<double> deformed_volumes() const {
@@ -517,7 +514,7 @@ class EngineRun {
     if (!pd_) return out;
     const pd::Model& m = pd_->local();
     for (std::size_t k = 0; k < pd_index_.size(); ++k)
-      out[cloud_.size() + k] = det3(m.deformation_gradient() + 9 * pd_index_[k]) * m.volumes()[pd_index_[k]];
+      out[cloud_.size() + k] = pd::m3::det(m.deformation_gradient() + 9 * pd_index_[k]) * m.volumes()[pd_index_[k]];
     return out;
   }
 
@@ -529,7 +526,7 @@ class EngineRun {
     for (std::size_t k = 0; k < pd_index_.size(); ++k) {
       const double* P = m.stress() + 9 * pd_index_[k];
       const double* F = m.deformation_gradient() + 9 * pd_index_[k];
-      const double J = det3(F);
+      const double J = pd::m3::det(F);
       if (!(J > 0.0)) continue;
       double sg[9];
       for (int a = 0; a < 3; ++a)
@@ -977,41 +974,44 @@ class EngineRun {
   void add_reaction_corrections(std::vector<double>& up) {
     const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
     const config::InternalFluid internal = cfg_.coupling.internal_fluid;
-    // internal_fluid rigid: per body the rigid-body part of v^n - v^(n-1) over all its particles (all ranks;
+    // v^n - v^(n-1) of every particle seen at the last exchange (zero, and not counted, for a new one).
+    const std::size_t n = solid_.size();
+    std::vector<double> inc(3 * n, 0.0);
+    std::vector<char> seen(n, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+      const auto prev = v_prev_.find(solid_.id[p]);
+      if (prev == v_prev_.end()) continue;
+      seen[p] = 1;
+      for (int k = 0; k < 3; ++k) inc[3 * p + k] = solid_.v[3 * p + k] - prev->second[k];
+    }
+    // internal_fluid rigid: per body the rigid-body part of the increments over all its particles (all ranks;
     // collective on every step, also on a rank without particles, whose `first` stays true).
     std::vector<RigidIncrement> rigid(cfg_.bodies.size());
     if (internal == config::InternalFluid::Rigid) {
       std::vector<RigidMoments> local(cfg_.bodies.size()), global(cfg_.bodies.size());
-      for (std::size_t p = 0; p < solid_.size(); ++p) {
-        const auto prev = v_prev_.find(solid_.id[p]);
-        if (prev == v_prev_.end()) continue;
-        const double* v = &solid_.v[3 * p];
-        const double dv[3] = {v[0] - prev->second[0], v[1] - prev->second[1], v[2] - prev->second[2]};
-        local[static_cast<std::size_t>(solid_.body[p])].add(&solid_.x[3 * p], dv);
-      }
+      for (std::size_t p = 0; p < n; ++p)
+        if (seen[p]) local[static_cast<std::size_t>(solid_.body[p])].add(&solid_.x[3 * p], &inc[3 * p]);
       MPI_Allreduce(local.data()->data(), global.data()->data(),
                     static_cast<int>(local.size()) * RigidMoments::size, MPI_DOUBLE, MPI_SUM, app_);
       for (std::size_t b = 0; b < global.size(); ++b) rigid[b] = rigid_fit(global[b]);
+      for (std::size_t p = 0; p < n; ++p)
+        if (seen[p]) {
+          const auto r = rigid[static_cast<std::size_t>(solid_.body[p])].at(&solid_.x[3 * p]);
+          std::copy(r.begin(), r.end(), inc.begin() + 3 * p);
+        }
+    } else if (internal == config::InternalFluid::None) {
+      std::fill(inc.begin(), inc.end(), 0.0);
     }
-    for (std::size_t p = 0; p < solid_.size(); ++p) {
+    const double w = cfg_.coupling.reaction_relaxation;
+    for (std::size_t p = 0; p < n; ++p) {
       const double* v = &solid_.v[3 * p];
-      const std::int64_t id = solid_.id[p];
-      const auto prev = v_prev_.find(id);
-      std::array<double, 3>& d = d_relaxed_[id];  // zero for a particle not seen before
-      std::array<double, 3> inner{0.0, 0.0, 0.0};  // v^n - v^(n-1) of the fluid inside, as internal_fluid says
-      if (prev != v_prev_.end()) {
-        if (internal == config::InternalFluid::Particle)
-          for (int k = 0; k < 3; ++k) inner[k] = v[k] - prev->second[k];
-        else if (internal == config::InternalFluid::Rigid)
-          inner = rigid[static_cast<std::size_t>(solid_.body[p])].at(&solid_.x[3 * p]);
-      }
+      std::array<double, 3>& d = d_relaxed_[solid_.id[p]];  // zero for a particle not seen before
       for (int k = 0; k < 3; ++k) {
-        const double dk = (first ? 0.0 : up[3 * p + k] - v[k]) + inner[k];
-        const double w = cfg_.coupling.reaction_relaxation;
+        const double dk = (first ? 0.0 : up[3 * p + k] - v[k]) + inc[3 * p + k];  // + the inner fluid's
         d[k] = (1 - w) * d[k] + w * dk;
         up[3 * p + k] = v[k] + d[k];
       }
-      v_prev_[id] = {v[0], v[1], v[2]};
+      v_prev_[solid_.id[p]] = {v[0], v[1], v[2]};
     }
   }
 

@@ -1,6 +1,5 @@
 #include "rigid_projection.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace tfsi::engine {

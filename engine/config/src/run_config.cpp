@@ -48,6 +48,15 @@ std::string to_string(ProgressMode m) {
   }
   return "?";
 }
+std::string to_string(InternalFluid f) {
+  switch (f) {
+    case InternalFluid::Rigid: return "rigid";
+    case InternalFluid::Particle: return "particle";
+    case InternalFluid::None: return "none";
+  }
+  return "?";
+}
+
 std::string to_string(SharpeningType t) {
   switch (t) {
     case SharpeningType::Power: return "power";
@@ -340,10 +349,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "active_margin", c.coupling.active_margin);
   e << YAML::Key << "solid_force" << YAML::Value << (c.coupling.reaction_force ? "reaction" : "slip");
   emit_num(e, "reaction_relaxation", c.coupling.reaction_relaxation);
-  e << YAML::Key << "internal_fluid" << YAML::Value
-    << (c.coupling.internal_fluid == InternalFluid::Particle ? "particle"
-        : c.coupling.internal_fluid == InternalFluid::None   ? "none"
-                                                             : "rigid");
+  e << YAML::Key << "internal_fluid" << YAML::Value << to_string(c.coupling.internal_fluid);
   e << YAML::EndMap;
 
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;

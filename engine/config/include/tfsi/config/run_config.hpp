@@ -210,5 +210,6 @@ std::string to_string(SharpeningType t);
 std::string to_string(BodyKind k);
 std::string to_string(MaterialLaw l);
 std::string to_string(ShapeType t);
+std::string to_string(InternalFluid f);
 
 }  // namespace tfsi::config
