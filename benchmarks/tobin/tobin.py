@@ -304,11 +304,6 @@ def volume_changes(r):
     return out
 
 
-# The heterogeneous clot's very soft region (G 250 Pa, kappa 2 kPa) grew slowly unstable at the engine's
-# w = 0.1 with coupling.internal_fluid particle (fastest particle 0.66 m/s at 0.4 s, 8 m/s at 0.8 s; w = 0.03 was
-# needed, lagging the force by ~dt / w); with the default internal_fluid rigid (session 6) it settles at w = 0.1.
-
-
 def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
     if a.solid_force != "auto":
@@ -326,7 +321,6 @@ def run_one(a, ka, flow):
     if a.internal_fluid is not None:
         tag += f"_if{a.internal_fluid}"
     name = "demo" if a.demo else f"tobin_{tag}"
-    relax = a.w
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     table = flow_table(flow, a.t_end, a.startup)
@@ -338,7 +332,7 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=relax, internal_fluid=a.internal_fluid)
+                relaxation=a.w, internal_fluid=a.internal_fluid)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -384,7 +378,7 @@ def run_one(a, ka, flow):
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
                 r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, volumes=volumes,
-                relaxation=relax,
+                relaxation=a.w,
                 hetero=a.hetero,
                 cost=cost)
 
