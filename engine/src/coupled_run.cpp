@@ -575,6 +575,10 @@ class EngineRun {
       fs::create_directories(dir, ec);
       if (ec) cpl::abort_job(side, "cannot create output folder " + dir.string() + ": " + ec.message(), 5);
       std::ofstream(dir / (cfg_.run.name + "_resolved.yaml")) << config::resolved_yaml(cfg_);
+      // What a run killed while writing a checkpoint left half-written (restart never reads those:
+      // list_checkpoints takes only complete *.h5 files); nothing of this run is being written yet.
+      if (const int n = output::remove_interrupted_checkpoints(checkpoint_dir(), cfg_.run.name))
+        std::printf("[tfsi engine] removed %d interrupted checkpoint write(s) of an earlier run\n", n);
       const fs::path csv_path = dir / (cfg_.run.name + "_coupling.csv");
       std::string kept;
       if (restart_) {
@@ -694,14 +698,11 @@ class EngineRun {
     } catch (const std::exception& e) {
       cpl::abort_job(side, e.what(), 5);
     }
-    // Keep the newest run.checkpoint_keep; remove what a killed earlier run left half-written (restart
-    // never reads those: list_checkpoints takes only complete *.h5 files).
+    // Keep the newest run.checkpoint_keep.
     auto all = output::list_checkpoints(checkpoint_dir(), cfg_.run.name);
     std::error_code ec;
     for (std::size_t k = 0; k + static_cast<std::size_t>(cfg_.run.checkpoint_keep) < all.size(); ++k)
       fs::remove(all[k].path, ec);
-    if (const int n = output::remove_interrupted_checkpoints(checkpoint_dir(), cfg_.run.name))
-      std::printf("[tfsi engine] removed %d interrupted checkpoint write(s) of an earlier run\n", n);
     std::printf("[tfsi engine] checkpoint at t = %.9g s (step %ld): %s\n", t, step, path.c_str());
     std::fflush(stdout);
   }

@@ -247,7 +247,7 @@ def scenario_restart(tfsi, work, solid_force="slip"):
     text = open(cd).read()
     open(cd, "w").write(re.sub(r"\nendTime\s+[^;]+;", "\nendTime 0.4;", text))
     # What a run killed while writing a checkpoint leaves (integration.failure.engine_killed): a later, partial
-    # file. The restart must not read it, and its first checkpoint must remove it.
+    # file. The restart must not read it, and must remove it.
     stale = os.path.join(half, "output", "checkpoints", ck[-1].split("_checkpoint_")[0] + "_checkpoint_000009999.h5.tmp")
     open(stale, "wb").write(b"\x89HDF\r\n\x1a\n partial")
     cmd = [tfsi, "run", "-n", "1", "-m", "2", "--timeout", "300", "--restart", half]
@@ -491,7 +491,7 @@ def scenario_kill(tfsi, work, who):
     # The checkpoint taken at t = 0.1 s (the first OpenFOAM write time; the kill came later) is complete.
     ckdir = os.path.join(out, "output", "checkpoints")
     # A kill that lands while a checkpoint is being written leaves that one as <name>.h5.tmp (restart reads
-    # only complete *.h5 files; the next run's first checkpoint removes it); every *.h5 must be complete.
+    # only complete *.h5 files; the next run removes it at its start); every *.h5 must be complete.
     files = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
     cks = [c for c in files if c.endswith(".h5")]
     partial = [c for c in files if c.endswith(".h5.tmp")]
