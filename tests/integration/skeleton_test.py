@@ -464,11 +464,19 @@ def scenario_kill(tfsi, work, who):
     def session(prog):
         return subprocess.run(["pgrep", "-s", sid, "-x", prog], capture_output=True, text=True).stdout.split()
 
-    # Wait until the coupled loop is running (the coupling log grows), then kill one engine rank.
+    # Wait until the coupled loop is running past the first checkpoint (t = 0.1 s, the first OpenFOAM write
+    # time: a complete *.h5 in the checkpoint folder, and the coupling log grown beyond it), then kill one
+    # rank. Counting coupling rows alone raced the checkpoint write (the row of step 20 is logged before the
+    # checkpoint of that step is renamed into place), so a kill could land before any checkpoint existed.
     csv = os.path.join(out, "output", "skeleton_coupling.csv")
+    ckdir = os.path.join(out, "output", "checkpoints")
+
+    def complete_checkpoints():
+        return [c for c in os.listdir(ckdir) if c.endswith(".h5")] if os.path.isdir(ckdir) else []
+
     t0 = time.time()
     while time.time() - t0 < 60:
-        if os.path.exists(csv) and sum(1 for _ in open(csv)) > 20:
+        if complete_checkpoints() and os.path.exists(csv) and sum(1 for _ in open(csv)) > 24:
             break
         time.sleep(0.2)
     prog = {"engine": "tfsi-engine", "fluid": "pimpleFoam"}[who]
@@ -488,8 +496,7 @@ def scenario_kill(tfsi, work, who):
     h5 = os.path.join(out, "output", "skeleton.h5")
     with h5py.File(h5, "r") as f:
         check(len(f["steps"]) >= 1, "the HDF5 output of the killed run still opens with its completed outputs")
-    # The checkpoint taken at t = 0.1 s (the first OpenFOAM write time; the kill came later) is complete.
-    ckdir = os.path.join(out, "output", "checkpoints")
+    # The checkpoint taken at t = 0.1 s (the kill came later) is still complete.
     # A kill that lands while a checkpoint is being written leaves that one as <name>.h5.tmp (restart reads
     # only complete *.h5 files; the next run removes it at its start); every *.h5 must be complete.
     files = sorted(os.listdir(ckdir)) if os.path.isdir(ckdir) else []
