@@ -132,25 +132,26 @@ def bilinear(f, xc, yc, x, y):
             (1 - tx) * ty * f[j + 1, i] + tx * ty * f[j + 1, i + 1])
 
 
-def blockmesh_3x3(case, xs, ys, nx, ny, gx, gy, depth, patches, core_first=False):
-    """blockMeshDict of a 3 x 3 block grid on the x lines xs and the y lines ys (4 each), one cell of
-    `depth` in z (2D: front and back are empty). nx, ny, gx, gy: cells and simpleGrading of each block
-    column / row. patches: {name: (type, [sides])}, sides among left, right, bottom, top. core_first lists
-    the centre block first, so its cells are numbered 0 .. nx[1] ny[1] - 1, x fastest."""
-    vid = lambda i, j, k: 16 * k + 4 * j + i  # noqa: E731
-    verts = " ".join(f"({xs[i]} {ys[j]} {z})" for z in (0.0, depth) for j in range(4) for i in range(4))
+def blockmesh_grid(case, xs, ys, nx, ny, gx, gy, depth, patches, first=None):
+    """blockMeshDict of a grid of (len(xs) - 1) x (len(ys) - 1) blocks on the x lines xs and the y lines ys, one
+    cell of `depth` in z (2D: front and back are empty). nx, ny, gx, gy: cells and simpleGrading of each block
+    column / row. patches: {name: (type, [sides])}, sides among left, right, bottom, top. first = (i, j) lists
+    that block first, so its cells are numbered 0 .. nx[i] ny[j] - 1, x fastest."""
+    bx, by = len(xs) - 1, len(ys) - 1
+    vid = lambda i, j, k: (bx + 1) * (by + 1) * k + (bx + 1) * j + i  # noqa: E731
+    verts = " ".join(f"({xs[i]} {ys[j]} {z})" for z in (0.0, depth) for j in range(by + 1) for i in range(bx + 1))
 
     def block(i, j):
         return (f"hex ({vid(i,j,0)} {vid(i+1,j,0)} {vid(i+1,j+1,0)} {vid(i,j+1,0)} {vid(i,j,1)} {vid(i+1,j,1)} "
                 f"{vid(i+1,j+1,1)} {vid(i,j+1,1)}) ({nx[i]} {ny[j]} 1) simpleGrading ({gx[i]} {gy[j]} 1)")
-    order = [(i, j) for j in range(3) for i in range(3)]
-    if core_first:
-        order = [(1, 1)] + [b for b in order if b != (1, 1)]
+    order = [(i, j) for j in range(by) for i in range(bx)]
+    if first is not None:
+        order = [tuple(first)] + [b for b in order if b != tuple(first)]
     sides = {
-        "bottom": [f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})" for i in range(3)],
-        "top": [f"({vid(i,3,0)} {vid(i,3,1)} {vid(i+1,3,1)} {vid(i+1,3,0)})" for i in range(3)],
-        "left": [f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})" for j in range(3)],
-        "right": [f"({vid(3,j,0)} {vid(3,j+1,0)} {vid(3,j+1,1)} {vid(3,j,1)})" for j in range(3)],
+        "bottom": [f"({vid(i,0,0)} {vid(i+1,0,0)} {vid(i+1,0,1)} {vid(i,0,1)})" for i in range(bx)],
+        "top": [f"({vid(i,by,0)} {vid(i,by,1)} {vid(i+1,by,1)} {vid(i+1,by,0)})" for i in range(bx)],
+        "left": [f"({vid(0,j,0)} {vid(0,j,1)} {vid(0,j+1,1)} {vid(0,j+1,0)})" for j in range(by)],
+        "right": [f"({vid(bx,j,0)} {vid(bx,j+1,0)} {vid(bx,j+1,1)} {vid(bx,j,1)})" for j in range(by)],
     }
     fb = []
     for (i, j) in order:
@@ -166,3 +167,8 @@ boundary
 {boundary}    frontAndBack {{ type empty; faces ( {' '.join(fb)} ); }}
 );
 """)
+
+
+def blockmesh_3x3(case, xs, ys, nx, ny, gx, gy, depth, patches, core_first=False):
+    """blockmesh_grid of 3 x 3 blocks (4 lines each way); core_first lists the centre block first."""
+    blockmesh_grid(case, xs, ys, nx, ny, gx, gy, depth, patches, (1, 1) if core_first else None)

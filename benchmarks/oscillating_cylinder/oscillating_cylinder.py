@@ -22,7 +22,11 @@ inside it). The immersed runs, the coarser body-fitted grids and the Dütsch dig
 finest body-fitted grid on the same 16 lines at 121 points |y| <= 1.5 D, over the fluid points, / the body-fitted
 profile's peak (and / u_m).
 
-usage: oscillating_cylinder.py [--n 10 25] [--reference dutsch|bodyfitted] [--bf-nt 24 36 54] [--bf-far R]
+--n N:M runs the core at D/N with the band around the cylinder's path (|x| <= 1.4 D, |y| <= 0.7 D: its travel and
+its Stokes layer) refined to D/M (a tensor-product block mesh; particles of D/M).
+
+usage: oscillating_cylinder.py [--n 10 25 25:50] [--reference dutsch|bodyfitted] [--bf-nt 24 36 54]
+                               [--bf-far R] [--reuse]
                                [--out DIR] [--plot FILE.png] [--error-plot FILE.png] [--assert-rms E]
 """
 import argparse
@@ -46,15 +50,43 @@ PHASES = (180, 210)
 CYCLE = 3  # sample in the fourth cycle (0-based 3)
 
 
-def make_case(case, n, dt_steps_per_period):
+BAND_X, BAND_Y = 1.4, 0.7  # half-widths of the refined band: the cylinder's path (+-0.80 D) and its Stokes layer
+
+
+def transition(length, first, last):
+    """Cells and simpleGrading of a block of `length` graded geometrically from cells of `first` to `last`."""
+    q = (length - first) / (length - last)  # growth rate of the geometric series with both end cells fixed
+    cells = max(1, round(math.log(last / first) / math.log(q) + 1))
+    return cells, last / first
+
+
+def make_case(case, n, dt_steps_per_period, band_n=None):
+    """Uniform D/n on the core [-2, 2]^2, graded out to the far box. band_n: the band |x| <= 1.4 D, |y| <= 0.7 D
+    (the cylinder's path and its Stokes layer) is uniform D/band_n instead, graded to D/n at the core's edge in
+    both directions (a tensor-product mesh: no hanging faces; cells outside the band are stretched, at most
+    band_n / n to one)."""
     dx = D / n
-    nc = round(2 * CORE / dx)
     no = max(8, round(n * 0.8))           # graded cells from the core to the far boundary
+    patches = {"farfield": ("wall", ["bottom", "top", "left", "right"])}
+    if band_n is None:
+        nc = round(2 * CORE / dx)
+        lines = [-FAR, -CORE, CORE, FAR]
+        fc.blockmesh_3x3(case, lines, lines, [no, nc, no], [no, nc, no], [1 / 8, 1, 8], [1 / 8, 1, 8], dx,
+                         patches, core_first=True)
+        fine = dx
+    else:
+        fine = D / band_n
+        xb, yb = round(BAND_X / fine) * fine, round(BAND_Y / fine) * fine  # band edges on the particle lattice
+        ntx, gtx = transition(CORE - xb, fine, dx)
+        nty, gty = transition(CORE - yb, fine, dx)
+        nbx, nby = round(2 * xb / fine), round(2 * yb / fine)
+        xs = [-FAR, -CORE, -xb, xb, CORE, FAR]
+        ys = [-FAR, -CORE, -yb, yb, CORE, FAR]
+        fc.blockmesh_grid(case, xs, ys, [no, ntx, nbx, ntx, no], [no, nty, nby, nty, no],
+                          [1 / 8, 1 / gtx, 1, gtx, 8], [1 / 8, 1 / gty, 1, gty, 8], fine, patches, first=(2, 2))
+        nc = None
     dt = T / dt_steps_per_period
     t_end = (CYCLE + 1) * T
-    lines = [-FAR, -CORE, CORE, FAR]
-    fc.blockmesh_3x3(case, lines, lines, [no, nc, no], [no, nc, no], [1 / 8, 1, 8], [1 / 8, 1, 8], dx,
-                     {"farfield": ("wall", ["bottom", "top", "left", "right"])}, core_first=True)
     sample_steps = [round((CYCLE + ph / 360.0) * dt_steps_per_period) for ph in PHASES]
     step_gcd = math.gcd(*sample_steps)
     fc.control_dict(case, t_end, dt, "timeStep", step_gcd)
@@ -67,7 +99,7 @@ boundaryField { farfield { type noSlip; } frontAndBack { type empty; } }
 dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
 boundaryField { farfield { type zeroGradient; } frontAndBack { type empty; } }
 """)
-    return dict(dx=dx, nc=nc, dt=dt, t_end=t_end, sample_times=[s * dt for s in sample_steps])
+    return dict(dx=fine, nc=nc, dt=dt, t_end=t_end, sample_times=[s * dt for s in sample_steps])
 
 
 def make_config(path, name, dx):
@@ -94,35 +126,72 @@ def time_dir(case, t):
     return os.path.join(case, min(dirs, key=lambda d: abs(float(d) - t)))
 
 
-def run_one(out, n, steps_per_period, np_fluid):
-    name = f"oscyl_n{n}"
+def core_sampler(case, info, t):
+    """(u, v) at lab points of the run's time t: bilinear on the uniform core block (its cells come first), or,
+    on a banded mesh, linear on the Delaunay triangulation of the cell centres within 2.5 D."""
+    U = fc.read_vectors(os.path.join(time_dir(case, t), "U"))
+    nc = info["nc"]
+    if nc is not None:
+        xc = -CORE + (np.arange(nc) + 0.5) * info["dx"]
+        core = U[: nc * nc].reshape(nc, nc, 3)
+        return lambda k, x, y: fc.bilinear(core[:, :, k], xc, xc, x, y)
+    from scipy.interpolate import LinearNDInterpolator
+    c = fc.read_vectors(os.path.join(case, "0", "C"))[:, :2]
+    near = np.abs(c).max(axis=1) < 2.5 * D
+    interp = LinearNDInterpolator(c[near], U[near, :2])
+    return lambda k, x, y: interp(np.c_[x, y])[:, k]
+
+
+def run_spec(text):
+    """--n item: "N" (uniform D/N core) or "N:M" (D/N core, band at D/M) -> (N, M or None)."""
+    try:
+        n, _, band = text.partition(":")
+        spec = (int(n), int(band) if band else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not N or N:M (cells per diameter, integers)")
+    if spec[0] < 4 or (spec[1] is not None and spec[1] < spec[0]):
+        raise argparse.ArgumentTypeError(f"'{text}': need N >= 4 and a band M >= N")
+    return spec
+
+
+def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False):
+    """reuse: take the finished run of the same name and steps from an earlier call instead of rerunning it."""
+    name = f"oscyl_n{n}" + (f"_band{band_n}" if band_n else "")
     src = os.path.join(out, name + "_src")
-    shutil.rmtree(src, ignore_errors=True)
-    info = make_case(os.path.join(src, "case"), n, steps_per_period)
-    make_config(os.path.join(src, "run.yaml"), name, info["dx"])
     run_dir = os.path.join(out, name)
-    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
+    done = os.path.join(run_dir, "finished.txt")  # "<steps per period> <wall seconds>", after a complete run
+    if reuse and os.path.exists(done) and int(open(done).read().split()[0]) == steps_per_period:
+        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n)
+        wall = float(open(done).read().split()[1])
+        print(f"{name}: reusing the finished run in {run_dir}", flush=True)
+    else:
+        shutil.rmtree(src, ignore_errors=True)
+        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n)
+        make_config(os.path.join(src, "run.yaml"), name, info["dx"])
+        wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
+        open(done, "w").write(f"{steps_per_period} {wall}\n")
     case = os.path.join(run_dir, "case")
-    nc, dx = info["nc"], info["dx"]
-    xc = -CORE + (np.arange(nc) + 0.5) * dx
+    if band_n and not os.path.exists(os.path.join(case, "0", "C")):
+        fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
     ref = reference()
     errors, curves = {}, {}
     for ph, t in zip(PHASES, info["sample_times"]):
-        U = fc.read_vectors(os.path.join(time_dir(case, t), "U"))[: nc * nc].reshape(nc, nc, 3)  # core block
+        sample = core_sampler(case, info, t)
         for (comp, p, x), data in ref.items():
             if p != ph:
                 continue
+            k = 0 if comp == "u" else 1
             y = data[:, 0]
-            ours = fc.bilinear(U[:, :, 0 if comp == "u" else 1], xc, xc, np.full_like(y, x * D), y * D) / UM
+            ours = sample(k, np.full_like(y, x * D), y * D) / UM
             peak = np.abs(data[:, 1]).max()
             errors[(comp, ph, x)] = (float(np.abs(ours - data[:, 1]).max() / peak),
                                      float(np.sqrt(np.mean((ours - data[:, 1]) ** 2)) / peak))
             yy = np.linspace(-1.5, 1.5, 121)
-            curves[(comp, ph, x)] = (yy, fc.bilinear(U[:, :, 0 if comp == "u" else 1], xc, xc,
-                                                     np.full_like(yy, x * D), yy * D) / UM, data)
+            curves[(comp, ph, x)] = (yy, sample(k, np.full_like(yy, x * D), yy * D) / UM, data)
     cells = int(open(os.path.join(case, "constant", "polyMesh", "owner")).read().split("nCells:")[1].split()[0])
-    return dict(name=name, n=n, cells=cells, wall_s=wall, cores=np_fluid + 1, errors=errors, curves=curves,
-                steps=round(info["t_end"] / info["dt"]))
+    label = f"D/{n}" + (f", band D/{band_n}" if band_n else "")
+    return dict(name=name, n=n, label=label, cells=cells, wall_s=wall, cores=np_fluid + 1, errors=errors,
+                curves=curves, steps=round(info["t_end"] / info["dt"]))
 
 
 # ---- body-fitted sharp-interface reference: O-grid translating with the cylinder (OpenFOAM alone) ----------------
@@ -181,14 +250,20 @@ boundary
 """)
 
 
+def bodyfitted_info(nt, steps_per_period):
+    """Radial cells, wall cell, time step and sample steps of the O-grid run with nt cells per quarter circumference."""
+    dt = T / steps_per_period
+    sample_steps = [round((CYCLE + ph / 360.0) * steps_per_period) for ph in PHASES]
+    return dict(nt=nt, nr=2 * nt, first=math.pi * D / (8 * nt),  # half the azimuthal spacing at the wall
+                dt=dt, sample_steps=sample_steps, sample_times=[k * dt for k in sample_steps])
+
+
 def make_bodyfitted_case(case, nt, steps_per_period, far):
     """The moving-mesh case. nt cells per quarter circumference; radial cells and the first cell follow from nt
     (wall cells of aspect ratio about 2); dt from steps_per_period (a multiple of 12: the phases are whole steps)."""
-    nr = 2 * nt
-    first = math.pi * D / (8 * nt)  # half the azimuthal spacing at the wall
+    info = bodyfitted_info(nt, steps_per_period)
+    nr, first, dt, sample_steps = info["nr"], info["first"], info["dt"], info["sample_steps"]
     write_ogrid(case, nt, nr, first, far, 0.1 * D)
-    dt = T / steps_per_period
-    sample_steps = [round((CYCLE + ph / 360.0) * steps_per_period) for ph in PHASES]
     fc.write(f"{case}/system/controlDict", fc.HEADER % ("dictionary", "controlDict") + f"""
 application pimpleFoam; startFrom startTime; startTime 0; stopAt endTime; endTime {max(sample_steps) * dt};
 deltaT {dt}; writeControl timeStep; writeInterval {math.gcd(*sample_steps)}; purgeWrite 0; writeFormat ascii;
@@ -229,7 +304,7 @@ boundaryField { cylinder { type movingWallVelocity; value uniform (0 0 0); }
 dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
 boundaryField { cylinder { type zeroGradient; } farfield { type zeroGradient; } frontAndBack { type empty; } }
 """)
-    return dict(nt=nt, nr=nr, first=first, dt=dt, sample_times=[k * dt for k in sample_steps])
+    return info
 
 
 def bodyfitted_sampler(case, t):
@@ -255,22 +330,30 @@ def bodyfitted_sampler(case, t):
     return sample
 
 
-def run_bodyfitted(out, nt, steps_per_period, far):
+def run_bodyfitted(out, nt, steps_per_period, far, reuse=False):
+    """reuse: take the finished run of the same nt and far radius from an earlier call instead of rerunning it."""
     name = f"oscyl_bodyfitted_nt{nt}"
     case = os.path.join(out, name)
-    shutil.rmtree(case, ignore_errors=True)
-    info = make_bodyfitted_case(case, nt, steps_per_period, far)
-    fc.run_foam(case, "blockMesh")
-    fc.run_foam(case, "checkMesh")
-    fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
-    t0 = time.time()
-    fc.run_foam(case, "pimpleFoam")
-    wall = time.time() - t0
+    done = os.path.join(case, "finished.txt")  # "<far> <wall seconds>", written after a complete run
+    if reuse and os.path.exists(done) and float(open(done).read().split()[0]) == far:
+        info = bodyfitted_info(nt, steps_per_period)
+        wall = float(open(done).read().split()[1])
+        print(f"{name}: reusing the finished run in {case}", flush=True)
+    else:
+        shutil.rmtree(case, ignore_errors=True)
+        info = make_bodyfitted_case(case, nt, steps_per_period, far)
+        fc.run_foam(case, "blockMesh")
+        fc.run_foam(case, "checkMesh")
+        fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
+        t0 = time.time()
+        fc.run_foam(case, "pimpleFoam")
+        wall = time.time() - t0
     keep = {time_dir(case, t) for t in info["sample_times"]} | {os.path.join(case, "0")}
     for d in os.listdir(case):  # the write interval is the steps' gcd: drop the time folders not sampled
         path = os.path.join(case, d)
         if os.path.isdir(path) and path not in keep and d.replace(".", "", 1).isdigit():
             shutil.rmtree(path)
+    open(done, "w").write(f"{far} {wall}\n")
     curves = {}
     ref = reference()
     for ph, t in zip(PHASES, info["sample_times"]):
@@ -317,7 +400,7 @@ def plot_profiles(rows, bf, path):
             ax = axes[row][col]
             for r in rows:
                 yy, ours, data = r["curves"][(comp, ph, x)]
-                ax.plot(ours, yy, lw=1, label=f"tfsi D/{r['n']}")
+                ax.plot(ours, yy, lw=1, label=f"tfsi {r['label']}")
             if bf:
                 yy, vals, _, _ = bf["curves"][(comp, ph, x)]
                 ax.plot(vals, yy, "k-", lw=1.4, label=f"body-fitted ({bf['cells']} cells)")
@@ -346,6 +429,8 @@ def plot_error_vs_time(rows, bfs, path):
     ax.loglog([r["wall_s"] for r in rr], [r["rms"] for r in rr], "o-", label="tfsi vs Dütsch (digitised)")
     if bfs:
         ax.loglog([r["wall_s"] for r in rr], [r["bf_rms"] for r in rr], "s-", label="tfsi vs body-fitted")
+        ax.loglog([r["wall_s"] for r in rr], [max(e[1] for e in r["bf_errors"].values()) for r in rr], "v:",
+                  label="tfsi vs body-fitted, worst profile")
         coarse = [b for b in bfs[:-1]]
         if coarse:
             ax.loglog([b["wall_s"] for b in coarse], [b["self_rms"] for b in coarse], "^--k",
@@ -354,10 +439,10 @@ def plot_error_vs_time(rows, bfs, path):
             ax.axhline(b["dutsch_rms"], color="0.6", lw=0.6)
         ax.text(rr[0]["wall_s"], bfs[-1]["dutsch_rms"] * 1.05, "body-fitted vs Dütsch", fontsize=7, color="0.4")
     for r in rr:
-        ax.annotate(f"D/{r['n']}", (r["wall_s"], r["rms"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.annotate(r["label"], (r["wall_s"], r["rms"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.axhline(0.05, color="r", ls="--", lw=0.8, label="5 % target")
     ax.set_xlabel("wall time (s), 2 shared cores (body-fitted: 1)")
-    ax.set_ylabel("median over 16 profiles of RMS error / peak")
+    ax.set_ylabel("RMS error / peak (median over 16 profiles)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -366,13 +451,18 @@ def plot_error_vs_time(rows, bfs, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, nargs="*", default=[10, 25], help="cells (and particles) per diameter")
+    ap.add_argument("--n", type=run_spec, nargs="*", default=[(10, None), (25, None)],
+                    help="runs: N = uniform D/N core (cells and particles per diameter); N:M = D/N core with the band "
+                         "around the cylinder's path (|x| <= 1.4 D, |y| <= 0.7 D) at D/M")
     ap.add_argument("--steps-per-period", type=int, default=600, help="time steps per oscillation period")
     ap.add_argument("--reference", choices=["dutsch", "bodyfitted"], default="dutsch",
                     help="bodyfitted: also run the moving body-fitted mesh and compare everything with it")
     ap.add_argument("--bf-nt", type=int, nargs="+", default=[24, 36, 54],
                     help="body-fitted O-grids: cells per quarter circumference (2 nt radial); the last is the "
                          "reference")
+    ap.add_argument("--reuse", action="store_true",
+                    help="reuse the runs an earlier call finished in --out (same mesh, steps and, for body-fitted "
+                         "runs, far radius) instead of rerunning them")
     ap.add_argument("--bf-far", type=float, default=FAR, help="radius of the body-fitted grid's outer circle, in D")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "oscillating_cylinder"))
     ap.add_argument("--np-fluid", type=int, default=1)
@@ -388,14 +478,14 @@ def main():
         ap.error("--assert-bf-rms needs --reference bodyfitted")
     os.makedirs(a.out, exist_ok=True)
     rows = []
-    print(f"{'case':12s} {'cells':>7s} {'steps':>6s} {'median max-err':>14s} {'max err':>8s} {'median rms':>10s} "
+    print(f"{'case':18s} {'cells':>7s} {'steps':>6s} {'median max-err':>14s} {'max err':>8s} {'median rms':>10s} "
           f"{'wall s':>7s} {'cores':>5s}   (vs Dütsch et al., at the digitised points)")
-    for n in a.n:
-        r = run_one(a.out, n, a.steps_per_period, a.np_fluid)
+    for n, band in a.n:
+        r = run_one(a.out, n, a.steps_per_period, a.np_fluid, band, a.reuse)
         e = np.array(list(r["errors"].values()))
         r["median"], r["max"], r["rms"] = float(np.median(e[:, 0])), float(e[:, 0].max()), float(np.median(e[:, 1]))
         rows.append(r)
-        print(f"{r['name']:12s} {r['cells']:7d} {r['steps']:6d} {r['median']:14.3f} {r['max']:8.3f} {r['rms']:10.3f} "
+        print(f"{r['name']:18s} {r['cells']:7d} {r['steps']:6d} {r['median']:14.3f} {r['max']:8.3f} {r['rms']:10.3f} "
               f"{r['wall_s']:7.1f} {r['cores']:5d}", flush=True)
         for k in sorted(r["errors"]):
             print(f"    {k[0]} phase {k[1]:3d} x/D = {k[2]:5.2f}: max |err| / peak = {r['errors'][k][0]:.3f}, "
@@ -405,7 +495,7 @@ def main():
         ref = reference()
         for nt in a.bf_nt:
             steps = 12 * math.ceil(1.75 * nt)  # wall Courant number about 0.5; the phases fall on whole steps
-            b = run_bodyfitted(a.out, nt, steps, a.bf_far)
+            b = run_bodyfitted(a.out, nt, steps, a.bf_far, a.reuse)
             # the body-fitted solution against the Dütsch digitisation, with the metric of the immersed rows
             e = []
             for key, (_, _, _, at_ref) in b["curves"].items():

@@ -151,8 +151,8 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   Kl_.assign(9 * n_, 0.0);
   kmin_.assign(n_, 0.0);
   Nl_.assign(9 * n_, 0.0);
-  F_.assign(9 * n_, 0.0);  // the reference configuration, F = I, until the first force evaluation
-  for (std::size_t i = 0; i < n_; ++i) F_[9 * i] = F_[9 * i + 4] = F_[9 * i + 8] = 1.0;
+  F_.resize(9 * n_);  // the reference configuration, F = I, until the first force evaluation
+  for (std::size_t i = 0; i < n_; ++i) m3::identity(&F_[9 * i]);
   P_.assign(9 * n_, 0.0);
   G_.assign(kernels::kGStride * n_ + 8, 0.0);  // + 8: room to start the records on a 64-byte boundary
   d_.assign(n_, 0.0);
