@@ -470,12 +470,17 @@ def main():
     ap.add_argument("--error-plot", default="", help="PNG of the error against wall time")
     ap.add_argument("--assert-rms", type=float, default=None,
                     help="exit 1 unless the median over the profiles of RMS error / profile peak is below this (CI)")
-    ap.add_argument("--assert-bf-rms", type=float, default=None,
+    ap.add_argument("--assert-bf-rms", type=float, nargs="+", default=None,
                     help="with --reference bodyfitted: exit 1 unless every immersed run's median RMS error / peak "
-                         "against the finest body-fitted grid is below this (CI)")
+                         "against the finest body-fitted grid is below this (one value for all runs, or one per "
+                         "--n run, in order) (CI)")
     a = ap.parse_args()
-    if a.assert_bf_rms is not None and a.reference != "bodyfitted":
-        ap.error("--assert-bf-rms needs --reference bodyfitted")
+    if a.assert_bf_rms is not None:
+        if a.reference != "bodyfitted":
+            ap.error("--assert-bf-rms needs --reference bodyfitted")
+        if len(a.assert_bf_rms) not in (1, len(a.n)):
+            ap.error(f"--assert-bf-rms takes one bound or one per --n run ({len(a.n)}), not {len(a.assert_bf_rms)}")
+        bf_bounds = a.assert_bf_rms * len(a.n) if len(a.assert_bf_rms) == 1 else a.assert_bf_rms
     os.makedirs(a.out, exist_ok=True)
     rows = []
     print(f"{'case':18s} {'cells':>7s} {'steps':>6s} {'median max-err':>14s} {'max err':>8s} {'median rms':>10s} "
@@ -535,12 +540,12 @@ def main():
         plot_error_vs_time(rows, bfs, a.error_plot)
     if a.assert_rms is not None or a.assert_bf_rms is not None:
         bad = []
-        for r in rows:
+        for i, r in enumerate(rows):
             if a.assert_rms is not None and not r["rms"] < a.assert_rms:
                 bad.append(f"{r['name']}: median RMS profile error vs Dütsch {r['rms']:.3f} >= {a.assert_rms}")
-            if a.assert_bf_rms is not None and not r["bf_rms"] < a.assert_bf_rms:
+            if a.assert_bf_rms is not None and not r["bf_rms"] < bf_bounds[i]:
                 bad.append(f"{r['name']}: median RMS profile error vs body-fitted {r['bf_rms']:.4f} >= "
-                           f"{a.assert_bf_rms}")
+                           f"{bf_bounds[i]}")
         print("\n".join(bad) if bad else "all bounds hold")
         failed = len({b.split(":")[0] for b in bad})
         print(f"{len(rows) - failed} passed, {failed} failed")

@@ -45,11 +45,14 @@ add_test(NAME integration.cavity.re100_coarse
 set_tests_properties(integration.cavity.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
                      ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
 
-# Paper 3.3 at coarse resolution (D/10): prescribed-motion cylinder in fluid at rest against Dütsch et al.
-# (measured: median over the 16 profiles of RMS error / profile peak 0.178; 0.126 at D/25).
+# Paper 3.3 at coarse resolution: prescribed-motion cylinder in fluid at rest, uniform D/10 and D/10 with the band
+# along the cylinder's path at D/20, against Dütsch et al. (median over the 16 profiles of RMS error / profile
+# peak, measured 0.178 / 0.135) and against the body-fitted moving-mesh run nt 24 computed by the benchmark
+# (measured 0.060 / 0.028; the bounds are per run). About 2 min.
 add_test(NAME integration.oscillating_cylinder.coarse
-         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/oscillating_cylinder/oscillating_cylinder.py --n 10
-                 --out ${work}/oscillating_cylinder --assert-rms 0.25)
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/oscillating_cylinder/oscillating_cylinder.py --n 10 10:20
+                 --out ${work}/oscillating_cylinder --reference bodyfitted --bf-nt 24 --assert-rms 0.25
+                 --assert-bf-rms 0.08 0.04)
 set_tests_properties(integration.oscillating_cylinder.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
                      TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
 
