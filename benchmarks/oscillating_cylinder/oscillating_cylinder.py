@@ -63,8 +63,8 @@ def transition(length, first, last):
 def make_case(case, n, dt_steps_per_period, band_n=None):
     """Uniform D/n on the core [-2, 2]^2, graded out to the far box. band_n: the band |x| <= 1.4 D, |y| <= 0.7 D
     (the cylinder's path and its Stokes layer) is uniform D/band_n instead, graded to D/n at the core's edge in
-    both directions (a tensor-product mesh: no hanging faces; cells outside the band are stretched, at most
-    band_n / n to one)."""
+    both directions (a tensor-product mesh: no hanging faces; the band's rows and columns run on through the
+    graded far field, where cells get long and thin: checkMesh passes, max aspect ratio 35 at 25:50)."""
     dx = D / n
     no = max(8, round(n * 0.8))           # graded cells from the core to the far boundary
     patches = {"farfield": ("wall", ["bottom", "top", "left", "right"])}
