@@ -464,7 +464,10 @@ def main():
     ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--stability", type=float, default=1.0,
                     help="pd.stability: the clot's thin edges make the default 0.25 about 20x too cautious (docs/pd.md)")
-    ap.add_argument("--startup", type=float, default=0.02, help="linear rise of the flow from rest [s]")
+    ap.add_argument("--startup", type=float, default=0.02,
+                    help="linear rise of the flow from rest [s]; the result depends on it: with 0.02 s the "
+                         "heterogeneous clot detaches at 15-20 kPa in the rise, with 0.2 s it holds from 10 kPa "
+                         "(docs/validation.md)")
     ap.add_argument("--output-interval", type=float, default=0.02)
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--np-engine", type=int, default=1)
