@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace tfsi::config {
 
@@ -102,6 +103,15 @@ namespace {
 // ---- Resolved tree -> RunConfig (the tree is valid: no checks here) ----------------------------
 Vec3 vec(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
 
+// The value of `all` whose to_string is `name`: each enum's names are spelt once, in its to_string (and in the
+// schema's one_of, which has already checked `name`).
+template <class E>
+E from_name(const std::string& name, std::initializer_list<E> all) {
+  for (const E e : all)
+    if (to_string(e) == name) return e;
+  throw std::logic_error("config: '" + name + "' passed the schema but names no value of its key");
+}
+
 ShapeSpec build_shape(const YAML::Node& n) {
   ShapeSpec s;
   const std::string t = n["type"].as<std::string>();
@@ -119,7 +129,7 @@ ShapeSpec build_shape(const YAML::Node& n) {
     s.axis = vec(n["axis"]);
     s.radius = n["radius"].as<double>();
   } else {
-    s.type = t == "intersection" ? ShapeType::Intersection : ShapeType::Union;
+    s.type = from_name(t, {ShapeType::Intersection, ShapeType::Union});
     for (const auto& c : n["of"]) s.children.push_back(build_shape(c));
   }
   return s;
@@ -128,9 +138,7 @@ ShapeSpec build_shape(const YAML::Node& n) {
 MaterialSpec build_material(const YAML::Node& m) {
   MaterialSpec mat;
   const std::string law = m["law"].as<std::string>();
-  mat.law = law == "neo_hookean"           ? MaterialLaw::NeoHookean
-            : law == "st_venant_kirchhoff" ? MaterialLaw::StVenantKirchhoff
-                                           : MaterialLaw::Ogden;
+  mat.law = from_name(law, {MaterialLaw::Ogden, MaterialLaw::NeoHookean, MaterialLaw::StVenantKirchhoff});
   mat.mu = m["mu"].as<double>();
   if (m["beta"]) mat.beta = m["beta"].as<double>();
   mat.kappa = m["kappa"].as<double>();
@@ -167,10 +175,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   if (run["checkpoint_interval"]) c.run.checkpoint_interval = run["checkpoint_interval"].as<double>();
   c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
   const std::string progress = run["progress"].as<std::string>();
-  c.run.progress = progress == "tty"     ? ProgressMode::Tty
-                   : progress == "plain" ? ProgressMode::Plain
-                   : progress == "off"   ? ProgressMode::Off
-                                         : ProgressMode::Auto;
+  c.run.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
 
   c.fluid.rho = r["fluid"]["rho"].as<double>();
   c.particles.spacing = r["particles"]["spacing"].as<double>();
@@ -182,9 +187,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.coupling.reaction_force = solid_force == "reaction";  // "auto" is resolved once the bodies are known
   c.coupling.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
   const std::string internal = coupling["internal_fluid"].as<std::string>();
-  c.coupling.internal_fluid = internal == "particle" ? InternalFluid::Particle
-                              : internal == "none"   ? InternalFluid::None
-                                                     : InternalFluid::Rigid;
+  c.coupling.internal_fluid = from_name(internal, {InternalFluid::Rigid, InternalFluid::Particle, InternalFluid::None});
   c.coupling.active_margin_derived = !coupling["active_margin"];
   c.coupling.active_margin =
       c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
@@ -192,7 +195,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   const YAML::Node sh = r["forcing"]["sharpening"];
   const std::string st = sh["type"].as<std::string>();
   auto& s = c.forcing.sharpening;
-  s.type = st == "tanh" ? SharpeningType::Tanh : st == "none" ? SharpeningType::None : SharpeningType::Power;
+  s.type = from_name(st, {SharpeningType::Power, SharpeningType::Tanh, SharpeningType::None});
   if (sh["exponent"]) s.exponent = sh["exponent"].as<double>();
   if (sh["width"]) s.width = sh["width"].as<double>();
   if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
@@ -224,7 +227,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
     BodySpec body;
     body.name = b["name"].as<std::string>();
     const std::string kind = b["kind"].as<std::string>();
-    body.kind = kind == "prescribed" ? BodyKind::Prescribed : kind == "deformable" ? BodyKind::Deformable : BodyKind::Static;
+    body.kind = from_name(kind, {BodyKind::Static, BodyKind::Prescribed, BodyKind::Deformable});
     if (const YAML::Node m = b["material"]) body.material = build_material(m);
     if (const YAML::Node cl = b["clamp"]) body.clamp = build_shape(cl);
     for (const auto& rg : b["regions"]) body.regions.push_back({rg["name"].as<std::string>(), build_shape(rg["shape"]),
