@@ -975,16 +975,18 @@ class EngineRun {
   void add_reaction_corrections(std::vector<double>& up) {
     const bool first = v_prev_.empty();  // the exchange before the first solve: no forcing applied yet
     const config::InternalFluid internal = cfg_.coupling.internal_fluid;
-    // v^n - v^(n-1) of every particle seen at the last exchange (zero, and not counted, for a new one).
+    // v^n - v^(n-1) of every particle seen at the last exchange (zero, and not counted, for a new one; zero
+    // for all with internal_fluid none).
     const std::size_t n = solid_.size();
     std::vector<double> inc(3 * n, 0.0);
     std::vector<char> seen(n, 0);
-    for (std::size_t p = 0; p < n; ++p) {
-      const auto prev = v_prev_.find(solid_.id[p]);
-      if (prev == v_prev_.end()) continue;
-      seen[p] = 1;
-      for (int k = 0; k < 3; ++k) inc[3 * p + k] = solid_.v[3 * p + k] - prev->second[k];
-    }
+    if (internal != config::InternalFluid::None)
+      for (std::size_t p = 0; p < n; ++p) {
+        const auto prev = v_prev_.find(solid_.id[p]);
+        if (prev == v_prev_.end()) continue;
+        seen[p] = 1;
+        for (int k = 0; k < 3; ++k) inc[3 * p + k] = solid_.v[3 * p + k] - prev->second[k];
+      }
     // internal_fluid rigid: per body the rigid-body part of the increments over all its particles (all ranks;
     // collective on every step, also on a rank without particles, whose `first` stays true).
     std::vector<RigidIncrement> rigid(cfg_.bodies.size());
@@ -1000,8 +1002,6 @@ class EngineRun {
           const auto r = rigid[static_cast<std::size_t>(solid_.body[p])].at(&solid_.x[3 * p]);
           std::copy(r.begin(), r.end(), inc.begin() + 3 * p);
         }
-    } else if (internal == config::InternalFluid::None) {
-      std::fill(inc.begin(), inc.end(), 0.0);
     }
     const double w = cfg_.coupling.reaction_relaxation;
     for (std::size_t p = 0; p < n; ++p) {
