@@ -7,7 +7,7 @@ peak 0.3 m/s. Two-way coupled: the beam is a deformable NOSB-PD body under the f
 by the paper's ramp (0 before t_s, a raised cosine over 1 s, then 1; `forcing.ramp`).
 
 Geometry (default `--geometry solids4foam`, the set-up of Tukovic et al. 2018 whose steady displacement
-the paper compares with; `../shared/reference/beam_in_crossflow_3d.csv`): channel x 0..1.5, y 0..0.4,
+the paper compares with; `benchmarks/reference/beam_in_crossflow_3d.csv`): channel x 0..1.5, y 0..0.4,
 z -0.4..0.4 (the full width: a symmetry plane would truncate the PD families), beam x 0.45..0.55,
 y 0..0.2, z -0.2..0.2. The probe (0.45, 0.15, 0.15) then lies on the beam's upstream face, where the
 paper and Tukovic put it. `--geometry paper` takes the paper's text instead (channel 1.25 long, front face

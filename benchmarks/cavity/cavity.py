@@ -6,7 +6,7 @@ thick, so that at least one layer of CFD cells is fully solid); the lid is the m
 domain; an outer fluid region of 0.04 m surrounds the immersed walls and ends at zero-gradient dummy walls.
 The fluid is held inside by direct forcing alone. For each (Re, N) the script meshes, runs the coupled job
 (build/bin/tfsi), samples u(x = 0.5, y) and v(x, y = 0.5), compares them with Ghia's Tables I and II
-(read from ../shared/reference; entries flagged as suspect there are left out), and prints a table with the
+(read from benchmarks/reference; entries flagged as suspect there are left out), and prints a table with the
 leakage flux (sum of |phi| over the dummy walls, m^3/s), the slip (max |u| over fully solid cells, m/s) and
 the largest net interface power over the run (W; <= 0 means the coupling only dissipates, Appendix A.4).
 
@@ -25,7 +25,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 import foamcase as fc  # noqa: E402
-from foamcase import HEADER, REPO, SHARED, write  # noqa: E402
+from foamcase import HEADER, REFERENCE, REPO, write  # noqa: E402
 
 L = 1.0          # cavity size, m
 DP = 0.02        # particle spacing, m (paper)
@@ -115,7 +115,7 @@ def patch_flux(path, patch):
 
 def ghia(re_number):
     def load(name, col):
-        with open(os.path.join(SHARED, "reference", name)) as f:
+        with open(os.path.join(REFERENCE, name)) as f:
             rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
         first = list(rows[0].keys())[0]
         # Entries flagged as suspect for this Re (see ghia1982_discrepancies.csv) are left out.

@@ -9,7 +9,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
-SHARED = os.environ.get("TFSI_SHARED_DIR", os.path.join(os.path.dirname(REPO), "shared"))
+# Published reference data (benchmarks/reference/README.md names each file's source and grade).
+REFERENCE = os.path.join(REPO, "benchmarks", "reference")
 TFSI = os.environ.get("TFSI", os.path.join(REPO, "build", "bin", "tfsi"))
 
 HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"

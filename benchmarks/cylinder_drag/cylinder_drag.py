@@ -7,7 +7,7 @@ only through the direct forcing; Cd and Cl come from the forcing itself, eq. (43
 every step. The mesh is uniform D/n (aligned with the particles) on [-2, 4] x [-2, 2] D and graded to
 the outer boundaries. A 5 % cross flow in the initial field breaks the symmetry so that shedding starts
 early. Mean Cd over the last third of the run; St from the zero crossings of Cl.
-Reference: Table 1 of the paper (`../shared/reference/cylinder_unbounded_cd_st.csv`, grade C): Cd = 1.39
+Reference: Table 1 of the paper (`benchmarks/reference/cylinder_unbounded_cd_st.csv`, grade C): Cd = 1.39
 (Re 100) and 1.37 (Re 200) for this set-up, literature 1.35-1.45 and 1.36-1.43.
 
 usage: cylinder_drag.py [--re 100] [--n 10 25] [--t-end 150] [--out DIR] [--plot FILE.png]

@@ -6,7 +6,7 @@ cycles. The cylinder is a cloud of prescribed-motion particles of D/n (no PD sol
 through the direct forcing. The mesh is uniform (D/n, aligned with the particles) on [-2, 2]^2 and graded out
 to a no-slip box at +-8 D. u and v are sampled on the lines x/D = -0.6, 0, 0.6, 1.2 (lab frame, the
 cylinder oscillates about the origin) at the phases 180 and 210 degrees of the fourth cycle and compared
-with the digitised profiles in ../shared/reference/dutsch1998_oscillating_cylinder_profiles.csv (grade B:
+with the digitised profiles in benchmarks/reference/dutsch1998_oscillating_cylinder_profiles.csv (grade B:
 one digitisation of a re-plot; a few per cent of digitisation error are expected). The error of a profile
 is reported relative to the reference peak velocity of that profile (its maximum and its RMS over the
 reference points); the table gives the median over the 16 profiles.
@@ -111,7 +111,7 @@ def make_config(path, name, dx):
 
 
 def reference():
-    with open(os.path.join(fc.SHARED, "reference", "dutsch1998_oscillating_cylinder_profiles.csv")) as f:
+    with open(os.path.join(fc.REFERENCE, "dutsch1998_oscillating_cylinder_profiles.csv")) as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     prof = defaultdict(list)
     for r in rows:

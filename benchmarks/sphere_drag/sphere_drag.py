@@ -12,7 +12,7 @@ split-hex polyhedra). A graded blockMesh would carry the fine spacing out to the
 the cells for the same spacing at the sphere. Mean Cd over the last quarter of the
 run, 20 D/U at Re 100 and 30 D/U at Re 250 (both steady wakes; the drift over that window is reported).
 Reference: Table 1 of the paper, 1.11 (Re 100) and 0.75 (Re 250), and the correlations and digitised data of
-`../shared/reference/sphere_drag_reference.csv` (Schiller-Naumann 1.092 / 0.735, Johnson & Patel 1999 1.102
+`benchmarks/reference/sphere_drag_reference.csv` (Schiller-Naumann 1.092 / 0.735, Johnson & Patel 1999 1.102
 at Re 100).
 
 usage: sphere_drag.py [--re 100 250] [--n 8 12 16 24] [--t-end T] [--out DIR] [--plot FILE.png] [--reuse]
@@ -120,9 +120,9 @@ def make_config(path, name, dx):
 
 
 def reference():
-    """{source: {Re: Cd}} from ../shared/reference/sphere_drag_reference.csv."""
+    """{source: {Re: Cd}} from benchmarks/reference/sphere_drag_reference.csv."""
     out = {}
-    with open(os.path.join(fc.SHARED, "reference", "sphere_drag_reference.csv")) as f:
+    with open(os.path.join(fc.REFERENCE, "sphere_drag_reference.csv")) as f:
         for r in csv.DictReader(line for line in f if not line.startswith("#")):
             out.setdefault(r["source"], {})[float(r["Re"])] = float(r["Cd"])
     return out

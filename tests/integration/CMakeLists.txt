@@ -43,7 +43,7 @@ add_test(NAME integration.cavity.re100_coarse
          COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/cavity/cavity.py --re 100 --n 40
                  --out ${work}/cavity --assert-max-err 0.06 --assert-leak 1e-7)
 set_tests_properties(integration.cavity.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
-                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 
 # Paper 3.3 at coarse resolution: prescribed-motion cylinder in fluid at rest, uniform D/10 and D/10 with the band
 # along the cylinder's path at D/20, against Dütsch et al. (median over the 16 profiles of RMS error / profile
@@ -54,7 +54,7 @@ add_test(NAME integration.oscillating_cylinder.coarse
                  --out ${work}/oscillating_cylinder --reference bodyfitted --bf-nt 24 --assert-rms 0.25
                  --assert-bf-rms 0.08 0.04)
 set_tests_properties(integration.oscillating_cylinder.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
-                     TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                     TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 
 # Paper 3.4 at coarse resolution (D/10, Re = 100, t = 150 D/U): mean drag and shedding frequency from the
 # forcing (43). Measured: Cd 1.301 (paper 1.39, literature 1.35-1.45), St 0.170 (0.164-0.17).
@@ -62,7 +62,7 @@ add_test(NAME integration.cylinder_drag.re100_coarse
          COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/cylinder_drag/cylinder_drag.py --re 100 --n 10
                  --out ${work}/cylinder_drag --assert-cd 1.25 1.45 --assert-st 0.155 0.185)
 set_tests_properties(integration.cylinder_drag.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
-                     TIMEOUT 600 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                     TIMEOUT 600 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 # Paper 3.6 at coarse resolution (d_p = 0.8 mm, 5,760 cells, 5 L/min for 0.06 s): a weakly adhering clot
 # (k_a = 1 kPa) detaches and is carried downstream inside the tube (collision with the wall anchors, 50);
 # a strongly adhering one (k_a = 200 kPa) stays on the wall. Measured: k_a = 1 kPa detaches at t = 0.025 s.
@@ -74,7 +74,7 @@ foreach(case IN ITEMS "detached;1e3" "attached;200e3")
                    --dx 1e-3 --courant 0.8 --t-end 0.06 --output-interval 0.02 --out ${work}/tobin_${expect}
                    --expect ${expect})
   set_tests_properties(integration.tobin.coarse_${expect} PROPERTIES LABELS integration RUN_SERIAL TRUE
-                       TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                       TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 endforeach()
 add_subdirectory(sphere)
 add_subdirectory(beam)

@@ -12,7 +12,7 @@ set(TFSI_PD_TESTS
 foreach(t ${TFSI_PD_TESTS})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE tfsi_pd tfsi_catch_main tfsi_warnings)
-  target_compile_definitions(${t} PRIVATE TFSI_SHARED_DIR="${TFSI_SHARED_DIR}")
+  target_compile_definitions(${t} PRIVATE TFSI_REFERENCE_DIR="${TFSI_REFERENCE_DIR}")
   add_test(NAME ${t} COMMAND ${t})
   set_tests_properties(${t} PROPERTIES LABELS pd)
 endforeach()

@@ -16,7 +16,7 @@ struct Row {
   double mu, beta, kappa, lam, lt, J, P;
 };
 std::vector<Row> read_samples() {
-  std::ifstream in(std::string(TFSI_SHARED_DIR) + "/reference/pd_uniaxial_tension_samples.csv");
+  std::ifstream in(std::string(TFSI_REFERENCE_DIR) + "/pd_uniaxial_tension_samples.csv");
   REQUIRE(in.good());
   std::vector<Row> rows;
   std::string line;

@@ -19,4 +19,4 @@ add_test(NAME integration.beam.coarse
                  --t-end 2.0 --output-interval 0.05 --out ${CMAKE_CURRENT_BINARY_DIR}/runs/beam
                  --assert-ux 7 30 --assert-force-balance 0.1 --assert-max-speed 0.2)
 set_tests_properties(integration.beam.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
-                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")

@@ -5,4 +5,4 @@ add_test(NAME integration.sphere_drag.re100_coarse
          COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/sphere_drag/sphere_drag.py --re 100 --n 16
                  --out ${CMAKE_CURRENT_BINARY_DIR}/runs/sphere_drag --assert-cd 1.0545 1.1655)
 set_tests_properties(integration.sphere_drag.re100_coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
-                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi;TFSI_SHARED_DIR=${TFSI_SHARED_DIR}")
+                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
