@@ -6,6 +6,8 @@
 namespace tfsi::engine {
 
 void PMeshTransfer::rebuild(const std::vector<FluidCells>& cells, double h) {
+  stencil_valid_ = false;
+  stencil_builds_ = 0;
   offset_.assign(cells.size() + 1, 0);
   centre_.clear();
   volume_.clear();
@@ -36,6 +38,16 @@ void PMeshTransfer::rebuild(const std::vector<FluidCells>& cells, double h) {
   weights_ = interp::build_weights(pmesh_, view); // (38)
 }
 
+const interp::ParticleStencil& PMeshTransfer::stencil(const double* x, std::size_t n) const {
+  if (!stencil_valid_ || stencil_x_.size() != 3 * n || !std::equal(x, x + 3 * n, stencil_x_.begin())) {
+    stencil_ = interp::build_particle_stencil(pmesh_, x, n);
+    stencil_x_.assign(x, x + 3 * n);
+    stencil_valid_ = true;
+    ++stencil_builds_;
+  }
+  return stencil_;
+}
+
 void PMeshTransfer::solid_partial_sums(const double* x, const double* v, std::size_t n_particles,
                                        std::vector<std::vector<double>>& out) {
   const std::size_t n_fluid = offset_.size() - 1;
@@ -46,7 +58,7 @@ void PMeshTransfer::solid_partial_sums(const double* x, const double* v, std::si
   alpha_cell_.assign(n, 0.0);
   mom_cell_.assign(3 * n, 0.0);
   if (n_particles > 0) {
-    const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n_particles);
+    const interp::ParticleStencil& st = stencil(x, n_particles);
     alpha_vox_.assign(std::size_t(pmesh_.size()), 0.0);
     mom_vox_.assign(3 * std::size_t(pmesh_.size()), 0.0);
     interp::alpha_s(st, alpha_vox_.data());             // B'(1), (40)
@@ -68,9 +80,6 @@ void PMeshTransfer::solid_partial_sums(const double* x, const double* v, std::si
 }
 
 
-}  // namespace tfsi::engine
-
-namespace tfsi::engine {
 
 void PMeshTransfer::fluid_to_particles(const std::vector<const double*>& u, const double* x, std::size_t n,
                                        double* out) {
@@ -79,14 +88,14 @@ void PMeshTransfer::fluid_to_particles(const std::vector<const double*>& u, cons
   u_cells_.resize(3 * volume_.size());
   for (std::size_t f = 0; f + 1 < offset_.size(); ++f)
     std::copy(u[f], u[f] + 3 * (offset_[f + 1] - offset_[f]), u_cells_.begin() + 3 * offset_[f]);
-  const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n);
+  const interp::ParticleStencil& st = stencil(x, n);
   interp::fluid_to_particles(weights_, st, u_cells_.data(), 3, out, scratch_);  // F' o F, (36), (39)
 }
 
 void PMeshTransfer::coverage(const double* x, std::size_t n, double* fraction) const {
   std::fill(fraction, fraction + n, 0.0);
   if (empty_ || n == 0) return;
-  const interp::ParticleStencil st = interp::build_particle_stencil(pmesh_, x, n);
+  const interp::ParticleStencil& st = stencil(x, n);
   for (std::size_t p = 0; p < n; ++p) {
     double v = 0.0;
     for (std::int64_t k = st.ptr[p]; k < st.ptr[p + 1]; ++k) v += st.overlap[static_cast<std::size_t>(k)];

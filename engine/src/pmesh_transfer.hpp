@@ -44,6 +44,8 @@ class PMeshTransfer {
 
   std::size_t voxels() const { return pmesh_.voxel_id.size(); }
   double pmesh_volume() const { return pmesh_.volume(); }
+  // How many particle stencils were built since the last rebuild() (each distinct set of positions once).
+  long stencil_builds() const { return stencil_builds_; }
 
  private:
   std::vector<std::size_t> offset_;  // first cell of each fluid rank in the concatenated list
@@ -52,6 +54,13 @@ class PMeshTransfer {
   interp::MeshWeights weights_;
   std::vector<double> alpha_vox_, mom_vox_, alpha_cell_, mom_cell_, u_cells_, scratch_;
   bool empty_ = true;
+  // The particle stencil of the last positions asked for: the force (32) and the coverage guard at time t use
+  // the positions the last solid_partial_sums sent, so one build serves all three.
+  const interp::ParticleStencil& stencil(const double* x, std::size_t n) const;
+  mutable interp::ParticleStencil stencil_;
+  mutable std::vector<double> stencil_x_;
+  mutable bool stencil_valid_ = false;
+  mutable long stencil_builds_ = 0;
 };
 
 }  // namespace tfsi::engine

@@ -113,19 +113,24 @@ Box particle_box(const RigidCloud& c, double margin) {
   return b;
 }
 
-std::vector<Box> body_boxes(const RigidCloud& c, double margin, std::size_t n_bodies) {
+std::vector<Box> body_boxes(const double* x, const int* body, std::size_t n, double spacing, double margin,
+                            std::size_t n_bodies) {
   std::vector<Box> boxes(n_bodies);
-  const double h = 0.5 * c.spacing + margin;
-  for (std::size_t p = 0; p < c.size(); ++p) {
-    Box& b = boxes[static_cast<std::size_t>(c.body[p])];
+  const double h = 0.5 * spacing + margin;
+  for (std::size_t p = 0; p < n; ++p) {
+    Box& b = boxes[static_cast<std::size_t>(body[p])];
     for (int k = 0; k < 3; ++k) {
-      const double lo = c.x[3 * p + k] - h, hi = c.x[3 * p + k] + h;
+      const double lo = x[3 * p + k] - h, hi = x[3 * p + k] + h;
       b.min[k] = b.valid ? std::min(b.min[k], lo) : lo;
       b.max[k] = b.valid ? std::max(b.max[k], hi) : hi;
     }
     b.valid = true;
   }
   return boxes;
+}
+
+std::vector<Box> body_boxes(const RigidCloud& c, double margin, std::size_t n_bodies) {
+  return body_boxes(c.x.data(), c.body.data(), c.size(), c.spacing, margin, n_bodies);
 }
 
 void particle_cell_overlap(const RigidCloud& c, std::size_t n_cells, const double* bb_min,

@@ -46,6 +46,9 @@ struct Box {
 Box particle_box(const RigidCloud& cloud, double margin);
 // One such box per body (index = body id, n_bodies entries; invalid where this cloud holds none of it).
 std::vector<Box> body_boxes(const RigidCloud& cloud, double margin, std::size_t n_bodies);
+// The same for n particles of edge `spacing` at x (3 per particle) belonging to body[p].
+std::vector<Box> body_boxes(const double* x, const int* body, std::size_t n, double spacing, double margin,
+                            std::size_t n_bodies);
 
 // For each of n cells with bounding box [bb_min, bb_max] (3 doubles each, interleaved):
 //   alpha_v[i]       = sum_p V(BB(C_i) ∩ cuboid_p)           (numerator of (37) with (38), (40), Omega = 1)

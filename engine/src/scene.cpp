@@ -1,0 +1,174 @@
+#include "scene.hpp"
+
+#include "pd_material.hpp"
+#include "wall_anchors.hpp"
+#include "tfsi/coupling/protocol.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace tfsi::engine {
+
+Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time) : cfg_(cfg), app_(app) {
+  int size = 1;
+  MPI_Comm_rank(app_, &rank_);
+  MPI_Comm_size(app_, &size);
+  const RigidCloud all = make_rigid_cloud(cfg_.bodies, cfg_.particles.spacing);
+  if (all.size() == 0)
+    coupling::abort_job("tfsi engine", "the bodies of " + cfg_.source_file + " hold no particle at spacing " +
+                                           std::to_string(cfg_.particles.spacing) + " m (shapes smaller than d_p?)",
+                        2);
+  n_global_ = all.size();
+  all_static_ = true;
+  for (const auto& b : cfg_.bodies) all_static_ = all_static_ && b.kind == config::BodyKind::Static;
+  // Static and prescribed particles: slabs of equal count. Deformable ones: one distributed PD model.
+  RigidCloud rigid;
+  rigid.spacing = all.spacing;
+  std::vector<double> x_def;
+  for (std::size_t p = 0; p < all.size(); ++p) {
+    if (cfg_.bodies[all.body[p]].kind == config::BodyKind::Deformable) {
+      x_def.insert(x_def.end(), all.x0.begin() + 3 * p, all.x0.begin() + 3 * p + 3);
+      def_body_.push_back(all.body[p]);
+      def_id_.push_back(all.id[p]);
+      continue;
+    }
+    rigid.id.push_back(all.id[p]);
+    rigid.body.push_back(all.body[p]);
+    rigid.x0.insert(rigid.x0.end(), all.x0.begin() + 3 * p, all.x0.begin() + 3 * p + 3);
+  }
+  rigid.x = rigid.x0;
+  rigid.v.assign(rigid.x0.size(), 0.0);
+  cloud_ = partition_slabs(rigid, rank_, size);
+  set_prescribed_velocity(cloud_, cfg_.bodies, start_time);
+  if (!x_def.empty()) make_pd_model(x_def);
+  if (!cfg_.walls.empty() && !pd_ && rank_ == 0)
+    std::printf("[tfsi engine] walls ignored: no deformable body to anchor or collide\n");
+  // The coupled view's membership: the rigid slab, then the owned PD particles in local order.
+  solid_.id = cloud_.id;
+  solid_.body = cloud_.body;
+  if (pd_) {
+    const auto& owned = pd_->owned();
+    for (std::size_t i = 0; i < pd_->local().size(); ++i) {
+      if (!owned[i]) continue;
+      const std::size_t g = static_cast<std::size_t>(pd_->global_ids()[i]);
+      solid_.id.push_back(def_id_[g]);
+      solid_.body.push_back(def_body_[g]);
+      pd_index_.push_back(i);
+    }
+  }
+  refresh();
+  if (rank_ == 0)
+    std::printf("[tfsi engine] %zu particles of %g m in %zu bod%s: %zu static/prescribed (no PD), %zu deformable "
+                "(NOSB-PD, horizon %g d_p)\n",
+                n_global_, cfg_.particles.spacing, cfg_.bodies.size(), cfg_.bodies.size() == 1 ? "y" : "ies",
+                rigid.size(), x_def.size() / 3, cfg_.particles.horizon_ratio);
+}
+
+// The deformable bodies as one distributed NOSB-PD model: per-particle materials (body, then regions),
+// clamped particles held at rest, and the wall anchors with their adhesive bonds (46)-(49).
+void Scene::make_pd_model(const std::vector<double>& x_def) {
+  pd::Options opt;
+  opt.dp = cfg_.particles.spacing;
+  opt.horizon_factor = cfg_.particles.horizon_ratio;
+  opt.damping = cfg_.pd.damping;
+  opt.courant = cfg_.pd.courant;
+  opt.collision_radius_factor = cfg_.pd.collision_radius;
+  opt.contact_damping = cfg_.pd.contact_damping;
+  opt.stability = cfg_.pd.stability;
+  opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
+  pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
+  pd::Model& m = pd_->local();
+  region_.assign(m.size(), 0.0);
+  std::vector<std::size_t> clamped;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const int body = def_body_[static_cast<std::size_t>(pd_->global_ids()[i])];
+    const config::BodySpec& b = cfg_.bodies[static_cast<std::size_t>(body)];
+    const config::Vec3 x{m.reference_positions()[3 * i], m.reference_positions()[3 * i + 1],
+                         m.reference_positions()[3 * i + 2]};
+    const config::MaterialSpec* mat = &b.material;
+    for (std::size_t r = 0; r < b.regions.size(); ++r)
+      if (config::contains(b.regions[r].shape, x)) {
+        mat = &b.regions[r].material;
+        region_[i] = static_cast<double>(r + 1);
+      }
+    m.set_material(i, pd_material(*mat));
+    if (b.clamp && config::contains(*b.clamp, x)) clamped.push_back(i);
+  }
+  if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
+  std::vector<double> anchors;
+  for (const auto& w : cfg_.walls) {
+    const std::vector<double> a = make_wall_anchors(w, cfg_.particles.spacing);
+    if (rank_ == 0)
+      std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), a.size() / 3,
+                  w.thickness);
+    anchors.insert(anchors.end(), a.begin(), a.end());
+  }
+  if (!anchors.empty()) m.add_anchors(anchors, std::pow(cfg_.particles.spacing, 3));
+  long counts[2] = {0, 0}, global[2];
+  double mass = 0.0;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    if (!pd_->owned()[i]) continue;
+    counts[0] += m.is_prescribed(i) ? 1 : 0;
+    counts[1] += m.wall_fraction(i) > 0.0 ? 1 : 0;
+    mass += m.material(i).rho * m.volumes()[i];
+  }
+  MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
+  MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
+  has_walls_ = global[1] > 0;
+  if (rank_ == 0 && (global[0] > 0 || !anchors.empty()))
+    std::printf("[tfsi engine] deformable: %ld clamped particles, %ld wall particles (adhesive bonds on rank 0: "
+                "%zu)\n",
+                global[0], global[1], m.num_adhesive_bonds());
+}
+
+void Scene::refresh() {
+  const std::size_t n0 = cloud_.size(), n = n0 + pd_index_.size();
+  solid_.x.resize(3 * n);
+  solid_.v.resize(3 * n);
+  solid_.damage.assign(n, 0.0);
+  solid_.surface_damage.assign(n, 0.0);
+  std::copy(cloud_.x.begin(), cloud_.x.end(), solid_.x.begin());
+  std::copy(cloud_.v.begin(), cloud_.v.end(), solid_.v.begin());
+  if (!pd_) return;
+  const pd::Model& m = pd_->local();
+  for (std::size_t k = 0; k < pd_index_.size(); ++k) {
+    const std::size_t i = pd_index_[k], q = n0 + k;
+    for (int a = 0; a < 3; ++a) {
+      solid_.x[3 * q + a] = m.positions()[3 * i + a];
+      solid_.v[3 * q + a] = m.velocities()[3 * i + a];
+    }
+    solid_.damage[q] = m.damage()[i];
+    const double f = m.wall_fraction(i);  // d_G(x_P) reaches f once P is fully detached
+    solid_.surface_damage[q] = f > 0.0 ? m.surface_damage()[i] / f : 0.0;
+  }
+}
+
+void Scene::advance_prescribed(double t, double dt) { engine::advance_prescribed(cloud_, cfg_.bodies, t, dt); }
+
+int Scene::advance_pd(const double* target, double coeff, double dt) {
+  if (!pd_) return 0;
+  pd::Model& m = pd_->local();
+  // Ghosts and uncoupled particles: no drag (their target is their own velocity, their coefficient 0).
+  drag_target_.assign(m.velocities(), m.velocities() + 3 * m.size());
+  drag_coeff_.assign(m.size(), 0.0);
+  const std::size_t n0 = cloud_.size();
+  for (std::size_t k = 0; k < pd_index_.size(); ++k) {
+    const std::size_t i = pd_index_[k];
+    for (int a = 0; a < 3; ++a) drag_target_[3 * i + a] = target[3 * (n0 + k) + a];
+    drag_coeff_[i] = coeff;
+  }
+  m.set_drag(drag_target_.data(), drag_coeff_.data());
+  return pd_->advance(dt);
+}
+
+bool Scene::is_free(std::size_t k) const {
+  return k >= cloud_.size() && !pd_->local().is_prescribed(pd_index_[k - cloud_.size()]);
+}
+
+const double* Scene::reference_position(std::size_t k) const {
+  if (k < cloud_.size()) return &cloud_.x0[3 * k];
+  return pd_->local().reference_positions() + 3 * pd_index_[k - cloud_.size()];
+}
+
+}  // namespace tfsi::engine
