@@ -20,8 +20,8 @@ target_include_directories(tfsi_openfoam_flags SYSTEM INTERFACE
 
 set(TFSI_FOAM_LIBDIR ${CMAKE_BINARY_DIR}/lib)
 
-add_library(tfsiFoamAdapter SHARED src/tfsiCoupling.C src/tfsiDirectForcing.C)
-set_source_files_properties(src/tfsiCoupling.C src/tfsiDirectForcing.C PROPERTIES LANGUAGE CXX)
+add_library(tfsiFoamAdapter SHARED src/tfsiCoupling.C src/tfsiAdapter.C src/tfsiDirectForcing.C)
+set_source_files_properties(src/tfsiCoupling.C src/tfsiAdapter.C src/tfsiDirectForcing.C PROPERTIES LANGUAGE CXX)
 target_link_libraries(tfsiFoamAdapter PRIVATE tfsi_openfoam_flags tfsi_coupling tfsi_warnings
                       ${FINITEVOLUME_LIB} ${MESHTOOLS_LIB} ${OPENFOAM_LIB} MPI::MPI_C ${CMAKE_DL_LIBS})
 set_target_properties(tfsiFoamAdapter PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${TFSI_FOAM_LIBDIR})

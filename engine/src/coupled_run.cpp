@@ -122,16 +122,20 @@ class CoupledRun {
     eh.n_engine_ranks = size_;
     const auto& s = cfg_.forcing.sharpening;
     switch (s.type) {
-      case config::SharpeningType::Power: eh.sharpening = 1; eh.sharpening_parameter = s.exponent; break;
+      case config::SharpeningType::Power:
+        eh.sharpening = cpl::Sharpening::power;
+        eh.sharpening_parameter = s.exponent;
+        break;
       case config::SharpeningType::Tanh:
-        eh.sharpening = 2;
+        eh.sharpening = cpl::Sharpening::tanh;
         eh.sharpening_parameter = s.width;
         eh.sharpening_threshold = s.threshold;
         break;
-      case config::SharpeningType::None: eh.sharpening = 0; break;
+      case config::SharpeningType::None: eh.sharpening = cpl::Sharpening::none; break;
     }
     eh.timeout_s = cfg_.coupling.timeout_s;
-    eh.solid_force = cfg_.coupling.reaction_force ? 1 : 0;
+    eh.solid_force = cfg_.coupling.reaction_force ? cpl::SolidForce::reaction : cpl::SolidForce::slip;
+    eh.g_max = cfg_.coupling.reaction_force ? 0.9 : 1 - 1e-6;  // see EngineHello::g_max
     bool all_static = !hooks_.regroup_every_step;
     for (const auto& b : cfg_.bodies) all_static = all_static && b.kind == config::BodyKind::Static;
     static_solid_ = all_static;

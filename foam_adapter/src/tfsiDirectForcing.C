@@ -1,8 +1,9 @@
 #include "tfsiDirectForcing.H"
-#include "tfsiAdapterState.H"
 #include "fvMatrices.H"
-#include "volFields.H"
+#include "uniformDimensionedFields.H"
 #include "addToRunTimeSelectionTable.H"
+
+#include "tfsi/coupling/cell_fields.hpp"
 
 namespace Foam
 {
@@ -23,7 +24,15 @@ Foam::fv::tfsiDirectForcing::tfsiDirectForcing
 )
 :
     option(name, modelType, dict, mesh),
-    gMax_(-1)
+    gMax_(-1),
+    // The coefficient c_P/V_P (1/s) of the last constrain, read by tfsiCoupling for the force, power and reaction
+    // velocity; written so that a restart sends the same forcing diagnostics as the uninterrupted run.
+    coefficient_
+    (
+        IOobject("tfsi_c", mesh.time().timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+        mesh,
+        dimensionedScalar(dimless/dimTime, Zero)
+    )
 {
     read(dict);
     fieldNames_ = coeffs_.lookupOrDefault<wordList>("fields", wordList(1, word("U")));
@@ -37,7 +46,7 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     (
         !mesh_.foundObject<volScalarField>("g_s")
      || !mesh_.foundObject<volVectorField>("U_s")
-     || !mesh_.foundObject<volScalarField>("tfsi_c")
+     || !mesh_.foundObject<uniformDimensionedScalarField>("tfsi_gMax")
     )
     {
         FatalErrorInFunction
@@ -47,25 +56,24 @@ void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
     }
     const volScalarField& g = mesh_.lookupObject<volScalarField>("g_s");
     const volVectorField& Us = mesh_.lookupObject<volVectorField>("U_s");
-    volScalarField& cOut = const_cast<volScalarField&>(mesh_.lookupObject<volScalarField>("tfsi_c"));
+    // gMax not given here: the engine's cap (EngineHello::g_max).
+    const scalar gMax =
+        gMax_ > 0 ? gMax_ : mesh_.lookupObject<uniformDimensionedScalarField>("tfsi_gMax").value();
 
-    // Eq. (35) through the assembled row: c = g/(1-g) A_P V (see the class description).
+    // Eq. (35) through the assembled row (see the class description).
     const scalarField A(eqn.A()().primitiveField());
     const scalarField& V = mesh_.V();
-    // gMax not given: 1 - 1e-6 (the solid holds the fluid to ~1e-6 of the slip) with the slip force; 0.9 with
-    // the reaction force, where a higher cap makes the interior pressure of a deforming body a growing mode.
-    const scalar gMax = gMax_ > 0 ? gMax_ : (tfsi::adapter::solidForceMode() == 1 ? 0.9 : 1 - 1e-6);
     scalarField& diag = eqn.diag();
     vectorField& source = eqn.source();
     forAll(g, i)
     {
         const scalar gi = min(g[i], gMax);
-        cOut[i] = 0;
+        coefficient_[i] = 0;
         if (gi <= 0) continue;
-        const scalar c = gi/(1 - gi)*A[i]*V[i];
+        const scalar c = tfsi::coupling::forcing_coefficient(gi, A[i], V[i]);
         diag[i] += c;
         source[i] += c*Us[i];
-        cOut[i] = c/V[i];   // read back by tfsiCoupling for the force and power diagnostics
+        coefficient_[i] = c/V[i];
     }
 }
 
@@ -74,7 +82,7 @@ bool Foam::fv::tfsiDirectForcing::read(const dictionary& dict)
 {
     if (option::read(dict))
     {
-        gMax_ = coeffs_.lookupOrDefault<scalar>("gMax", -1);  // -1: chosen by the solid force mode
+        gMax_ = coeffs_.lookupOrDefault<scalar>("gMax", -1);  // -1: the engine's cap
         if (coeffs_.found("gMax") && (gMax_ <= 0 || gMax_ >= 1))
         {
             FatalIOErrorInFunction(coeffs_)

@@ -15,7 +15,8 @@ Description
     the matrix, rAU = 1/A used by the pressure equation sees it, and a fully solid cell (g -> 1) keeps
     U = U_s through the pressure correction (derivation: docs/architecture.md, "Forcing").
 
-    g_s and U_s are filled by the tfsiCoupling function object every time step.
+    g_s and U_s are filled by the tfsiCoupling function object every time step; this option owns the field
+    tfsi_c = c_P/V_P that the function object reads back for the force, power and reaction velocity.
 
 Usage
     constant/fvOptions:
@@ -25,8 +26,8 @@ Usage
         type            tfsiDirectForcing;
         libs            ("libtfsiFoamAdapter.so");
         fields          (U);        // default (U)
-        gMax            0.999999;   // cap of g in the coefficient g/(1-g); default 1 - 1e-6 with
-                                    // coupling.solid_force slip, 0.9 with reaction
+        gMax            0.999999;   // cap of g in the coefficient g/(1-g); default: the engine's,
+                                    // 1 - 1e-6 with coupling.solid_force slip, 0.9 with reaction
     }
     \endverbatim
 
@@ -36,6 +37,7 @@ Usage
 #define fv_tfsiDirectForcing_H
 
 #include "fvOption.H"
+#include "volFields.H"
 
 namespace Foam
 {
@@ -47,6 +49,7 @@ class tfsiDirectForcing
     public option
 {
     scalar gMax_;
+    volScalarField coefficient_;
 
 public:
 

@@ -506,7 +506,7 @@ def scenario_kill(tfsi, work, who):
           f"the killed run left complete checkpoint(s) {cks} and at most one interrupted write {partial}")
     for c in cks:
         with h5py.File(os.path.join(ckdir, c), "r") as f:
-            check(float(f.attrs["time"]) > 0 and "rigid" in f["real"], f"checkpoint {c} opens and holds the particles")
+            check(float(f.attrs["time"]) > 0 and "rigid_x" in f["real"], f"checkpoint {c} opens and holds the particles")
     # Every rank of both programs is gone within 10 s of the kill (zombies are reaped by then too).
     while True:
         left = session("pimpleFoam") + session("tfsi-engine")

@@ -32,7 +32,7 @@
 
 namespace tfsi::coupling {
 
-constexpr int protocol_version = 4;
+constexpr int protocol_version = 5;
 constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
 constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 
@@ -43,6 +43,12 @@ constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j 
 constexpr int header_size = 13;      // doubles at the head of every step message
 
 enum class Command : int { step = 1, stop = 2 };
+
+// The sharpening g(alpha) of eq. (58) the forcing uses (cell_fields.hpp).
+enum class Sharpening : std::int32_t { none = 0, power = 1, tanh = 2 };
+// coupling.solid_force: what the fluid sends for the engine's force (32): slip = the cell velocity u,
+// reaction = the velocity u_r whose (32) is minus the direct forcing (cell_fields.hpp, reaction_velocity).
+enum class SolidForce : std::int32_t { slip = 0, reaction = 1 };
 
 // Fluid leader -> engine leader at start-up (fixed-size, sent as bytes).
 struct FluidHello {
@@ -59,8 +65,8 @@ struct FluidHello {
 struct EngineHello {
   std::int32_t version = protocol_version;
   std::int32_t n_engine_ranks = 0;
-  std::int32_t sharpening = 0;  // 0 none, 1 power (alpha^p), 2 tanh
-  std::int32_t solid_force = 0;  // coupling.solid_force: 0 slip (fluid sends u), 1 reaction (fluid sends u_r)
+  Sharpening sharpening = Sharpening::none;
+  SolidForce solid_force = SolidForce::slip;
   // 1: every body is static, so the solid fields of the first step hold for the whole run: after the first
   // step the engine answers no step message (the fluid sends u for the diagnostics and goes on, never waiting
   // for the engine), only the stop. 0: the engine answers every step.
@@ -69,6 +75,10 @@ struct EngineHello {
   double sharpening_parameter = 1;  // exponent m (power) or width l_w (tanh), eq. (58)
   double sharpening_threshold = 0.5;  // alpha_t (tanh), eq. (58)
   double timeout_s = 600;
+  // The cap g_max of the forcing weight in (35) unless the fvOption sets its own gMax: 1 - 1e-6 with the slip
+  // force (the solid holds the fluid to ~1e-6 of the slip), 0.9 with the reaction force, where a higher cap
+  // makes the interior pressure of a deforming body a growing mode.
+  double g_max = 1 - 1e-6;
   char run_name[256] = {};
 };
 
