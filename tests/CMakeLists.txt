@@ -9,6 +9,7 @@ set(TFSI_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root)
 add_subdirectory(pd)
 add_subdirectory(interp)
 add_subdirectory(engine)
+add_subdirectory(fluid_dummy)
 add_subdirectory(integration)
 
 # The repository is all a user gets: no file may refer to a path outside it (and the checker finds planted ones).

@@ -60,3 +60,12 @@ add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
 target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.wall_anchors COMMAND test_engine_wall_anchors)
 set_tests_properties(engine.wall_anchors PROPERTIES LABELS engine)
+
+# --- the engine's stages as pure functions, and the fluid side's formulas --------------------------
+add_executable(test_engine_fluid_force test_fluid_force.cpp)
+target_link_libraries(test_engine_fluid_force PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.fluid_force COMMAND test_engine_fluid_force)
+add_executable(test_coupling_cell_fields test_cell_fields.cpp)
+target_link_libraries(test_coupling_cell_fields PRIVATE tfsi_coupling tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.cell_fields COMMAND test_coupling_cell_fields)
+set_tests_properties(engine.fluid_force engine.cell_fields PROPERTIES LABELS engine)

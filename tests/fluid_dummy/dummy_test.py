@@ -1,0 +1,254 @@
+#!/usr/bin/python3
+"""Engine tests on the fluid dummy (no OpenFOAM): the real tfsi-engine against tfsi-fluid-dummy, a synthetic
+Cartesian mesh with a prescribed shear flow, launched as one MPMD job by mpirun.
+
+Scenarios (one per ctest test):
+  ranks       a deformable block adhering to the floor, sheared by the flow: the particle outputs with M = 1, 2
+              and 3 engine ranks (and F = 2 fluid ranks) agree to round-off (|dx| < 1e-12 m, |dv| < 1e-9 max |v|:
+              the pMesh of each engine rank sums its cells' weights in its own order);
+  reaction    the same with the reaction force (internal fluid rigid, relaxation): M = 1 and 3 agree to round-off,
+              the run is stable and the block moves downstream;
+  restart     a run to 0.2 s, and a run to 0.1 s continued with --restart to 0.2 s: every particle output and
+              every coupling CSV row bit for bit the same;
+  regroup     a free block carried across the mesh: it leaves its announced box (regroups happen), and a regroup
+              after every step gives the same particles to round-off (each pMesh sums its own cells);
+  guards      a particle pushed out of the mesh (exit 7), sub-steps above pd.max_substeps, a speed above
+              pd.max_speed, kinetic energy above its bound (exit 6): each ends the job promptly, non-zero,
+              naming the reason, with a readable last output;
+  faults      a fluid that aborts, and an engine that throws, end the whole job promptly with the reason.
+
+usage: dummy_test.py --bin BUILD/bin --work DIR SCENARIO
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import yaml
+
+failures = []
+
+
+def check(cond, what):
+    print(("  ok    " if cond else "  FAIL  ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+
+
+DP = 0.02
+MESH = ["--lo", "0", "0", "0", "--hi", "0.4", "0.2", "0.2", "--cells", "20", "10", "10"]
+
+
+def config(name, **changes):
+    """A soft block on the floor z = 0 of the dummy's box, adhering to anchors below it."""
+    c = {
+        "version": 1,
+        "run": {"name": name, "output_dir": "output", "progress": "off", "output_interval": 0.05},
+        "fluid": {"rho": 1000},
+        "particles": {"spacing": DP},
+        "pd": {"damping": 0, "courant": 0.01, "stability": 1.0},
+        "coupling": {"active_margin": 2 * DP, "solid_force": "slip"},
+        "walls": [{"name": "floor", "fluid_region": {"type": "box", "min": [-1, -1, 0], "max": [1, 1, 1]},
+                   "region": {"type": "box", "min": [0.02, 0.02, -0.1], "max": [0.3, 0.18, 0.0]}}],
+        "bodies": [{"name": "block", "kind": "deformable",
+                    "shape": {"type": "box", "min": [0.1, 0.06, 0.0], "max": [0.2, 0.14, 0.06]},
+                    "material": {"law": "ogden", "mu": 200, "beta": 7, "kappa": 5000, "rho": 1000,
+                                 "adhesion": 2000, "adhesion_onset": 1.03, "adhesion_break": 1.05}}],
+    }
+    for key, value in changes.items():
+        section, _, leaf = key.partition(".")
+        if leaf:
+            c.setdefault(section, {})[leaf] = value
+        else:
+            c[section] = value
+    return c
+
+
+def launch(bin_dir, work, name, cfg, nf=1, nm=1, end=0.2, start=0.0, restart=False, dummy=(), env=None,
+           timeout=120, fresh=True):
+    run = os.path.join(work, name)
+    if fresh:
+        shutil.rmtree(run, ignore_errors=True)
+    os.makedirs(run, exist_ok=True)
+    path = os.path.join(run, "run.yaml")
+    yaml.safe_dump(cfg, open(path, "w"))
+    mpi = ["mpirun", "--oversubscribe"] + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
+    cmd = mpi + ["-np", str(nf), os.path.join(bin_dir, "tfsi-fluid-dummy"), *MESH, "--dt", "0.002", "--start", str(start),
+                 "--end", str(end), "--write-interval", "0.05", "--flow", "0.05", "0", "0", "--shear", "2",
+                 "--ramp", "0.05", "--state-dir", run, *dummy,
+                 ":", "-np", str(nm), os.path.join(bin_dir, "tfsi-engine"), "run", path] + (["--restart"] if restart else [])
+    t0 = time.time()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env={**os.environ, **(env or {})})
+    except subprocess.TimeoutExpired:
+        check(False, f"{name}: the job ends within {timeout} s")
+        return None, timeout, run
+    open(os.path.join(run, "log"), "a").write(p.stdout + p.stderr)
+    return p, time.time() - t0, run
+
+
+def outputs(run, name):
+    """Every particle output: (time, {field: array ordered by id})."""
+    out = []
+    with h5py.File(os.path.join(run, "output", f"{name}.h5"), "r") as f:
+        for k in sorted(f["steps"].keys()):
+            s = f["steps"][k]
+            o = np.argsort(s["id"][:])
+            out.append((float(s.attrs["time"]), {d: s[d][:][o] for d in s}))
+    return out
+
+
+def same_outputs(a, b):
+    """Every field bit for bit; the times to 1e-14 s (a restarted clock starts from the checkpoint's rounded
+    time, as OpenFOAM's restarts from its time directory's name)."""
+    if len(a) != len(b):
+        return False
+    return all(abs(ta - tb) <= 1e-14 and fa.keys() == fb.keys() and all(np.array_equal(fa[d], fb[d]) for d in fa)
+               for (ta, fa), (tb, fb) in zip(a, b))
+
+
+def ok(p, what):
+    check(p is not None and p.returncode == 0, f"{what}: the job exits 0" +
+          ("" if p is None or p.returncode == 0 else f" (status {p.returncode}: {p.stderr.strip()[-400:]})"))
+    return p is not None and p.returncode == 0
+
+
+def scenario_ranks(b, work):
+    runs = {}
+    for nf, nm in [(1, 1), (1, 2), (1, 3), (2, 2)]:
+        p, wall, run = launch(b, work, f"ranks_f{nf}_m{nm}", config("block"), nf=nf, nm=nm)
+        print(f"F = {nf}, M = {nm}: {wall:.1f} s")
+        if not ok(p, f"F = {nf}, M = {nm}"):
+            return
+        runs[(nf, nm)] = outputs(run, "block")
+    ref = runs[(1, 1)]
+    disp = np.abs(ref[-1][1]["displacement"]).max()
+    check(disp > 1e-4, f"the block deforms under the flow (max displacement {disp:.3g} m)")
+    vmax = max(np.abs(f["velocity"]).max() for _, f in ref)
+    for key, o in runs.items():
+        if key == (1, 1):
+            continue
+        check(len(o) == len(ref) and all(ta == tb for (ta, _), (tb, _) in zip(ref, o)), f"F, M = {key}: the same output times")
+        dx = max(np.abs(fa["position"] - fb["position"]).max() for (_, fa), (_, fb) in zip(ref, o))
+        dv = max(np.abs(fa["velocity"] - fb["velocity"]).max() for (_, fa), (_, fb) in zip(ref, o))
+        check(dx < 1e-12 and dv < 1e-9 * vmax,
+              f"F = {key[0]}, M = {key[1]}: every output equals M = 1 to round-off (|dx| {dx:.2g} m, |dv| {dv:.2g} m/s)")
+
+
+def scenario_reaction(b, work):
+    cfg = config("block", coupling={"active_margin": 2 * DP, "solid_force": "reaction"})
+    res = {}
+    for nm in (1, 3):
+        p, wall, run = launch(b, work, f"reaction_m{nm}", cfg, nm=nm)
+        if not ok(p, f"reaction M = {nm}"):
+            return
+        res[nm] = outputs(run, "block")
+    a, c = res[1][-1][1], res[3][-1][1]
+    dx = np.abs(a["position"] - c["position"]).max()
+    vmax = np.abs(a["velocity"]).max()
+    check(dx < 1e-12, f"reaction force: M = 3 equals M = 1 to round-off (max |dx| {dx:.3g} m)")
+    check(np.isfinite(a["position"]).all() and vmax < 0.2, f"stable (max |v| {vmax:.3g} m/s)")
+    check(a["displacement"][:, 0].mean() > 0, "the block is pushed downstream (+x)")
+
+
+def scenario_restart(b, work):
+    cfg = config("block", **{"run": {"name": "block", "output_dir": "output", "progress": "off",
+                                     "output_interval": 0.02}})
+    cfg["bodies"][0]["material"].update({"damage_onset": 1.01, "damage_break": 1.04})
+    p, _, full = launch(b, work, "restart_full", cfg, end=0.2)
+    if not ok(p, "uninterrupted run"):
+        return
+    p, _, half = launch(b, work, "restart_half", cfg, end=0.1)
+    if not ok(p, "run to 0.1 s"):
+        return
+    p, _, half = launch(b, work, "restart_half", cfg, end=0.2, start=0.1, restart=True, fresh=False)
+    if not ok(p, "--restart from 0.1 s"):
+        return
+    log = open(os.path.join(half, "log")).read()
+    check("restart from" in log, "the engine names the checkpoint it restarted from")
+    a, c = outputs(full, "block"), outputs(half, "block")
+    check(same_outputs(a, c), f"every particle output ({len(a)}) equals the uninterrupted run's bit for bit")
+    ca = open(os.path.join(full, "output", "block_coupling.csv")).read()
+    cb = open(os.path.join(half, "output", "block_coupling.csv")).read()
+    check(ca == cb, f"every coupling CSV row equal ({len(ca.splitlines())} vs {len(cb.splitlines())} lines)")
+    check(a[-1][1]["damage"].max() > 0 or np.abs(a[-1][1]["velocity"]).max() > 1e-3,
+          "the state evolves (damage or motion), so the comparison means something")
+
+
+def scenario_regroup(b, work):
+    # A free block (no walls) carried downstream faster than its margin per output.
+    cfg = config("free", walls=[])
+    cfg["bodies"][0]["material"]["adhesion"] = 0
+    res = {}
+    for every in (False, True):
+        p, _, run = launch(b, work, f"regroup_{int(every)}", cfg, end=0.3, dummy=["--flow", "0.4", "0", "0"],
+                           env={"TFSI_TEST_REGROUP_EVERY_STEP": "1"} if every else None)
+        if not ok(p, f"regroup every step {every}"):
+            return
+        res[every] = (outputs(run, "free"), open(os.path.join(run, "log")).read())
+    import re
+    regroups = len(re.findall(r"\] regroup \d+", res[False][1]))
+    check(regroups > 2, f"the moving block triggers regroups ({regroups})")
+    a, c = res[False][0][-1][1], res[True][0][-1][1]
+    dx = np.abs(a["position"] - c["position"]).max()
+    check(dx < 1e-12, f"a regroup after every step gives the same particles to round-off (max |dx| {dx:.3g} m)")
+    moved = a["displacement"][:, 0].mean()
+    check(moved > 2 * DP, f"the block travelled {moved:.3g} m downstream")
+
+
+def scenario_guards(b, work):
+    base = config("guard")
+    cases = {
+        # No walls, a fast flow toward x = 0.4: the block leaves the mesh.
+        "outside": (dict(base, walls=[]), ["--flow", "1.5", "0", "0"], 7, "has left the fluid domain"),
+        "substeps": (dict(base, pd=dict(base["pd"], max_substeps=1)), [], 6, "pd.max_substeps = 1"),
+        "speed": (dict(base, pd=dict(base["pd"], max_speed=1e-4)), [], 6, "pd.max_speed"),
+        "kinetic_energy": (dict(base, pd=dict(base["pd"], max_kinetic_energy=1e-30)), [], 6, "pd.max_kinetic_energy"),
+    }
+    for name, (cfg, dummy, code, reason) in cases.items():
+        cfg = dict(cfg)
+        if name == "outside":
+            cfg["bodies"] = [dict(cfg["bodies"][0], material=dict(cfg["bodies"][0]["material"], adhesion=0))]
+        p, wall, run = launch(b, work, f"guard_{name}", cfg, end=1.0, dummy=dummy)
+        if p is None:
+            continue
+        text = p.stdout + p.stderr
+        print(f"guard {name}: status {p.returncode}, {wall:.1f} s")
+        check(p.returncode == code, f"guard {name}: exit status {code} ({p.returncode})")
+        check(reason in text and "FATAL" in text, f"guard {name}: the message names the reason ('{reason}')")
+        check(wall < 60, f"guard {name}: the job ends promptly ({wall:.1f} s)")
+        if name == "outside":
+            check("particle " in text and "body 'block'" in text, "guard outside: the message names the particle")
+        with h5py.File(os.path.join(run, "output", "guard.h5"), "r") as f:
+            check(len(f["steps"]) >= 1, f"guard {name}: the particle output stays readable ({len(f['steps'])} outputs)")
+
+
+def scenario_faults(b, work):
+    p, wall, _ = launch(b, work, "fault_fluid", config("fault"), end=1.0, dummy=["--fail-step", "10"])
+    check(p is not None and p.returncode != 0 and "fault injected by --fail-step" in p.stderr,
+          f"a fluid that aborts ends the job, non-zero, with its reason ({p.returncode if p else '-'})")
+    check(wall < 30, f"... promptly ({wall:.1f} s)")
+    p, wall, _ = launch(b, work, "fault_engine", config("fault"), end=1.0, env={"TFSI_FAULT_ENGINE_STEP": "10"})
+    check(p is not None and p.returncode != 0 and "fault injected by TFSI_FAULT_ENGINE_STEP" in p.stderr,
+          f"an engine that throws ends the job, non-zero, with its reason ({p.returncode if p else '-'})")
+    check(wall < 30, f"... promptly ({wall:.1f} s)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--bin", required=True, help="the build's bin/ folder (tfsi-engine, tfsi-fluid-dummy)")
+    ap.add_argument("--work", required=True)
+    ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults"])
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    globals()["scenario_" + a.scenario](a.bin, a.work)
+    print("FAILED: " + "; ".join(failures) if failures else "all checks passed")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

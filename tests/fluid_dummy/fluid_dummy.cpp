@@ -1,0 +1,243 @@
+// tfsi-fluid-dummy: a stand-in for the fluid program of a coupled job, like preCICE's solver dummies. It
+// speaks the protocol through the same tfsi::coupling::FluidEndpoint as the OpenFOAM adapter, on a synthetic
+// Cartesian mesh with a prescribed velocity field, so that the engine's loop (its guards, the reaction
+// corrections, checkpoint/restart, regroups) runs under ctest without OpenFOAM:
+//
+//   mpirun -np F tfsi-fluid-dummy [options] : -np M tfsi-engine run CONFIG.yaml [--restart]
+//
+// The mesh is the box [--lo, --hi] with --cells nx ny nz cells, split along x into F slabs. The velocity is
+// u = ramp(t) (--flow + --shear (z - lo_z) e_x), ramp(t) = min(1, t / --ramp). The fluid does not respond to the
+// forcing; the forcing coefficient the engine's reaction velocity and diagnostics need is that of a row with
+// A_P = 1/dt (c/V = g/(1 - g)/dt with g capped at the engine's g_max). Time runs from --start to --end in steps
+// of --dt; every time that is a multiple of --write-interval after the start is flagged as written (the
+// engine checkpoints there). With --state-dir the dummy writes, at those times, what OpenFOAM would write of the
+// coupling's fields (alpha_s, U_s, g_s and the forcing coefficient) and reads them back when it starts from a
+// time it wrote, so that a restarted job continues exactly like an uninterrupted one.
+#include "tfsi/coupling/cell_fields.hpp"
+#include "tfsi/coupling/fluid_endpoint.hpp"
+#include "tfsi/coupling/protocol.hpp"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace cpl = tfsi::coupling;
+
+namespace {
+
+struct Options {
+  double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  long cells[3] = {10, 10, 10};
+  double start = 0, end = 1, dt = 0.01, write_interval = 0;
+  double flow[3] = {0, 0, 0};
+  double shear = 0, ramp = 0;
+  long fail_step = -1;
+  std::string state_dir;
+};
+
+[[noreturn]] void usage(const char* why) {
+  std::fprintf(stderr,
+               "tfsi-fluid-dummy: %s\nusage: tfsi-fluid-dummy [--lo x y z] [--hi x y z] [--cells nx ny nz] [--start T0] "
+               "[--end T] [--dt DT] [--write-interval W] [--flow ux uy uz] [--shear S] [--ramp T] [--fail-step N]\n",
+               why);
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  auto num = [&](int& i) {
+    if (++i >= argc) usage((std::string("missing value after ") + argv[i - 1]).c_str());
+    char* end = nullptr;
+    const double v = std::strtod(argv[i], &end);
+    if (*end) usage((std::string("not a number: ") + argv[i]).c_str());
+    return v;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--lo") for (double& v : o.lo) v = num(i);
+    else if (a == "--hi") for (double& v : o.hi) v = num(i);
+    else if (a == "--cells") for (long& v : o.cells) v = static_cast<long>(num(i));
+    else if (a == "--flow") for (double& v : o.flow) v = num(i);
+    else if (a == "--start") o.start = num(i);
+    else if (a == "--end") o.end = num(i);
+    else if (a == "--dt") o.dt = num(i);
+    else if (a == "--write-interval") o.write_interval = num(i);
+    else if (a == "--shear") o.shear = num(i);
+    else if (a == "--ramp") o.ramp = num(i);
+    else if (a == "--fail-step") o.fail_step = static_cast<long>(num(i));
+    else if (a == "--state-dir") {
+      if (++i >= argc) usage("missing value after --state-dir");
+      o.state_dir = argv[i];
+    }
+    else usage(("unknown option " + a).c_str());
+  }
+  if (!(o.dt > 0) || !(o.end > o.start)) usage("need --dt > 0 and --end > --start");
+  return o;
+}
+
+// This rank's slab of the Cartesian mesh, as flat buffers.
+struct Mesh {
+  std::vector<double> centre, volume, bb_min, bb_max;
+  cpl::LocalCells view() const {
+    cpl::LocalCells c;
+    c.n = volume.size();
+    c.centre = centre.data();
+    c.volume = volume.data();
+    c.bb_min = bb_min.data();
+    c.bb_max = bb_max.data();
+    for (double v : volume) c.total_volume += v;
+    return c;
+  }
+};
+
+Mesh make_mesh(const Options& o, int rank, int ranks) {
+  Mesh m;
+  double h[3];
+  for (int k = 0; k < 3; ++k) h[k] = (o.hi[k] - o.lo[k]) / o.cells[k];
+  const long i0 = o.cells[0] * rank / ranks, i1 = o.cells[0] * (rank + 1) / ranks;
+  for (long i = i0; i < i1; ++i)
+    for (long j = 0; j < o.cells[1]; ++j)
+      for (long k = 0; k < o.cells[2]; ++k) {
+        const long ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          const double lo = o.lo[a] + ijk[a] * h[a];
+          m.bb_min.push_back(lo);
+          m.bb_max.push_back(lo + h[a]);
+          m.centre.push_back(lo + 0.5 * h[a]);
+        }
+        m.volume.push_back(h[0] * h[1] * h[2]);
+      }
+  return m;
+}
+
+// The fields a restart needs, per rank and write time (binary, this machine's doubles).
+std::string state_path(const Options& o, int rank, double t) {
+  char name[128];
+  std::snprintf(name, sizeof name, "/state_%d_%.9g.bin", rank, t);
+  return o.state_dir + name;
+}
+
+void write_state(const std::string& path, const cpl::SolidCellFields& s, const std::vector<double>& c) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) cpl::abort_job("tfsi fluid dummy", "cannot write " + path, 5);
+  for (const std::vector<double>* v : {&s.alpha, &s.us, &s.g, &c}) std::fwrite(v->data(), sizeof(double), v->size(), f);
+  std::fclose(f);
+}
+
+bool read_state(const std::string& path, cpl::SolidCellFields& s, std::vector<double>& c) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  bool ok = true;
+  for (std::vector<double>* v : {&s.alpha, &s.us, &s.g, &c}) ok = ok && std::fread(v->data(), sizeof(double), v->size(), f) == v->size();
+  std::fclose(f);
+  if (!ok) cpl::abort_job("tfsi fluid dummy", "truncated state file " + path, 5);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  const Options o = parse(argc, argv);
+  MPI_Comm app = cpl::split_app_world();
+  MPI_Comm inter = cpl::connect(app, cpl::fluid_app);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(app, &rank);
+  MPI_Comm_size(app, &ranks);
+
+  cpl::FluidHello hello;
+  hello.n_fluid_ranks = ranks;
+  hello.start_time = o.start;
+  hello.end_time = o.end;
+  hello.dt = o.dt;
+  hello.write_interval = o.write_interval > 0 ? o.write_interval : -1;
+  std::snprintf(hello.case_dir, sizeof hello.case_dir, "(fluid dummy)");
+  cpl::FluidEndpoint endpoint(app, inter, hello);
+
+  const Mesh mesh = make_mesh(o, rank, ranks);
+  const cpl::LocalCells cells = mesh.view();
+  const std::size_t n = cells.n;
+  cpl::SolidCellFields solid;
+  solid.alpha.assign(n, 0.0);
+  solid.us.assign(3 * n, 0.0);
+  solid.g.assign(n, 0.0);
+  std::vector<double> u(3 * n), c(n, 0.0), sent(3 * n);
+  const double g_max = endpoint.engine().g_max;
+  const bool restored = !o.state_dir.empty() && read_state(state_path(o, rank, o.start), solid, c);
+  if (restored && rank == 0) std::printf("tfsi-fluid-dummy: read the coupling fields of t = %g s\n", o.start);
+  endpoint.regroup(cells);
+
+  // The forcing's diagnostics over all fluid ranks (the header of the next step carries them).
+  auto measure = [&](const std::vector<double>& u_now) {
+    const cpl::ForcingSums local = cpl::forcing_sums(n, u_now.data(), solid.us.data(), c.data(), solid.alpha.data(),
+                                                     mesh.volume.data());
+    double sums[5] = {local.force[0], local.force[1], local.force[2], local.power, static_cast<double>(local.solid_cells)};
+    double global[5];
+    cpl::ForcingSums f;
+    MPI_Allreduce(sums, global, 5, MPI_DOUBLE, MPI_SUM, app);
+    MPI_Allreduce(&local.slip, &f.slip, 1, MPI_DOUBLE, MPI_MAX, app);
+    for (int k = 0; k < 3; ++k) f.force[k] = global[k];
+    f.power = global[3];
+    f.solid_cells = static_cast<long>(global[4]);
+    return f;
+  };
+  auto velocity_at = [&](double time) {
+    const double ramp = o.ramp > 0 ? std::min(1.0, time / o.ramp) : 1.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double z = mesh.centre[3 * i + 2] - o.lo[2];
+      for (int k = 0; k < 3; ++k) u[3 * i + k] = ramp * (o.flow[k] + (k == 0 ? o.shear * z : 0.0));
+    }
+  };
+  double t = o.start;
+  cpl::ForcingSums forcing;
+  if (restored) {
+    velocity_at(t);
+    forcing = measure(u);
+  }
+  for (long index = 0;; ++index) {
+    velocity_at(t);
+    cpl::StepHeader h;
+    h.time_index = static_cast<double>(index);
+    h.time = t;
+    h.dt = o.dt;
+    h.solid_slip = forcing.slip;
+    h.solid_cells = static_cast<double>(forcing.solid_cells);
+    for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing.force[k];
+    h.fluid_power = forcing.power;
+    if (o.write_interval > 0 && index > 0) {
+      const double k = (t - o.start) / o.write_interval;
+      h.write_time = std::fabs(k - std::round(k)) < 1e-6 ? 1 : 0;
+      // OpenFOAM names a time directory by the time rounded to its precision: so does the dummy.
+      if (h.write_time && !o.state_dir.empty()) write_state(state_path(o, rank, std::stod(std::to_string(t))), solid, c);
+    }
+    if (t >= o.end - 0.5 * o.dt) {
+      endpoint.stop(h, cells);
+      break;
+    }
+    if (index == o.fail_step) cpl::abort_job("tfsi fluid dummy", "fault injected by --fail-step", 9);
+    const double* send = u.data();
+    if (endpoint.reaction_force()) {
+      cpl::reaction_velocity(n, u.data(), solid.us.data(), c.data(), solid.alpha.data(), o.dt, sent.data());
+      send = sent.data();
+    }
+    endpoint.exchange(h, send, cells, solid);
+    // The "solve" of the step: the forcing coefficient of a row with A_P = 1/dt, and its diagnostics.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double gi = std::min(solid.g[i], g_max);
+      c[i] = gi > 0 ? cpl::forcing_coefficient(gi, 1.0 / o.dt, mesh.volume[i]) / mesh.volume[i] : 0.0;
+    }
+    forcing = measure(u);
+    t += o.dt;
+  }
+  MPI_Comm_free(&inter);
+  MPI_Comm_free(&app);
+  MPI_Finalize();
+  if (rank == 0) std::printf("tfsi-fluid-dummy: stopped cleanly at t = %g s\n", t);
+  return 0;
+}
