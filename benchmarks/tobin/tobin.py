@@ -47,7 +47,9 @@ L_CLOT, H_CLOT = 14.2e-3, 2.5e-3
 R_CUT = (L_CLOT ** 2 / 4 + H_CLOT ** 2) / (2 * H_CLOT)  # radius of the cross cylinder (chord L, height H)
 NU, RHO = 1e-6, 1000.0
 LPM = 1e-3 / 60.0           # 1 L/min in m^3/s
-DEMO_KA, DEMO_T_END = 4e3, 0.1  # the main job: a weakly adhering coarse clot that embolizes within 0.1 s
+# The main job: a weakly adhering coarse clot that embolizes and leaves through the outlet within 0.1 s (the run
+# ends when it has gone: run.stop_when bodies_left; DEMO_T_END is the bound if it does not).
+DEMO_KA, DEMO_T_END = 4e3, 0.15
 
 
 def flow_table(flow, t_end, startup):
@@ -166,7 +168,7 @@ X_SPLIT = 4.82e-3
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
-                relaxation=None, internal_fluid=None):
+                relaxation=None, internal_fluid=None, stop_when="end_time"):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -180,7 +182,7 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
     thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
 version: 1
-run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}}}
+run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}, stop_when: {stop_when}}}
 fluid: {{rho: {RHO}}}
 particles: {{spacing: {dp}}}
 pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}{cdamp}}}
@@ -209,17 +211,33 @@ def read_csv(run_dir, name):
     return np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)
 
 
-def detachment_along_axis(run_dir, name, dp):
-    """(x0, detach time) of the wall particles on the clot's mid-plane y = 0 (Fig. 13(b)), from the last output."""
+def last_seen(run_dir, name, fields):
+    """Per particle, by id: the named fields at the last output that holds it (particles that left through the
+    outlet drop out of later outputs). Returns (ids ascending, {field: array})."""
     import h5py
+    latest = {}
     with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
-        steps = sorted(f["steps"].keys())
-        last = f["steps"][steps[-1]]
-        if "detach_time" not in last:
-            return np.zeros(0), np.zeros(0)
-        pos0 = last["position"][:] - last["displacement"][:]
-        td = last["detach_time"][:].ravel()
-        sd = last["surface_damage"][:].ravel()
+        for k in sorted(f["steps"].keys()):
+            st = f["steps"][k]
+            if not all(x in st for x in fields):
+                return np.zeros(0, dtype=int), {}
+            ids = st["id"][:].ravel()
+            data = {x: st[x][:] for x in fields}
+            for row, i in enumerate(ids):
+                latest[int(i)] = {x: data[x][row] for x in fields}
+    ids = np.array(sorted(latest), dtype=int)
+    return ids, {x: np.array([latest[i][x] for i in ids]) for x in fields}
+
+
+def detachment_along_axis(run_dir, name, dp):
+    """(x0, detach time) of the wall particles on the clot's mid-plane y = 0 (Fig. 13(b)), each from the last
+    output that holds it."""
+    ids, d = last_seen(run_dir, name, ["position", "displacement", "detach_time", "surface_damage"])
+    if not len(ids):
+        return np.zeros(0), np.zeros(0)
+    pos0 = d["position"] - d["displacement"]
+    td = d["detach_time"].ravel()
+    sd = d["surface_damage"].ravel()
     # wall particles (they carry a surface damage field; off-wall particles never detach) nearest y = 0
     mid = np.abs(pos0[:, 1]) < 0.51 * dp
     lowest = {}
@@ -232,27 +250,31 @@ def detachment_along_axis(run_dir, name, dp):
 
 
 def containment(run_dir, name):
-    """Largest distance of a particle from the tube axis over all outputs; mean x displacement at the end."""
+    """Largest distance of a particle from the tube axis over all outputs; mean x displacement of the particles at
+    their last output."""
     import h5py
-    r_max, ux = 0.0, 0.0
+    r_max = 0.0
     with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
-        steps = sorted(f["steps"].keys())
-        for k in steps:
+        for k in sorted(f["steps"].keys()):
             x = f["steps"][k]["position"][:]
-            r_max = max(r_max, float(np.hypot(x[:, 1], x[:, 2]).max()))
-        ux = float(f["steps"][steps[-1]]["displacement"][:, 0].mean())
-    return r_max, ux
+            if len(x):
+                r_max = max(r_max, float(np.hypot(x[:, 1], x[:, 2]).max()))
+    _, d = last_seen(run_dir, name, ["displacement"])
+    return r_max, float(d["displacement"][:, 0].mean()) if d else 0.0
 
 
 def lift_off(run_dir, name, dp):
     """Lift-off along the clot (Fig. 15): for the particles of the lowest layer on y = 0, the first output time
     at which the particle is more than d_p / 2 further from the wall than at t = 0. Also the particle count
-    and reference volume of each material region at the first and last output (Lagrangian: unchanged)."""
+    and reference volume of each material region at the first and last output (Lagrangian: unchanged), over the
+    outputs that still hold every particle (before any left through the outlet)."""
     import h5py
     with h5py.File(os.path.join(run_dir, "output", f"{name}.h5"), "r") as f:
         steps = sorted(f["steps"].keys())
         s0 = f["steps"][steps[0]]
-        x0 = s0["position"][:][np.argsort(s0["id"][:].ravel())]
+        ids0 = s0["id"][:].ravel()
+        order0 = np.argsort(ids0)
+        x0 = s0["position"][:][order0]
         mid = np.where(np.abs(x0[:, 1]) < 0.51 * dp)[0]
         gap0 = R - np.hypot(x0[:, 1], x0[:, 2])
         low = {}
@@ -261,28 +283,33 @@ def lift_off(run_dir, name, dp):
             if key not in low or gap0[i] < gap0[low[key]]:
                 low[key] = i
         idx = np.array(sorted(low.values(), key=lambda i: x0[i, 0]), dtype=int)
+        watched = ids0[order0][idx]
         t_lift = np.full(len(idx), np.nan)
         # Each region's deformed volume sum J V (J = det F) at every output time: kappa (2-10 kPa) is 8x the
         # shear modulus and the pressure differences over the clot are ~ rho U^2 ~ 1 kPa, so the volume may
         # change by a few per cent while the flow starts, not more.
         with_volume = "deformed_volume" in s0 and "region" in s0
-        reg0 = s0["region"][:].ravel()[np.argsort(s0["id"][:].ravel())] if with_volume else None
+        reg0 = s0["region"][:].ravel()[order0] if with_volume else None
         volumes = {}
+        complete = [k for k in steps if f["steps"][k]["id"].shape[0] == len(ids0)]
         for n, k in enumerate(steps):
             st = f["steps"][k]
-            order = np.argsort(st["id"][:].ravel())
-            if n > 0:
-                x = st["position"][:][order]
-                gap = R - np.hypot(x[idx, 1], x[idx, 2])
-                up = (gap - gap0[idx] > 0.5 * dp) & np.isnan(t_lift)
-                t_lift[up] = float(st.attrs["time"])
-            if with_volume:
-                jv = st["deformed_volume"][:].ravel()[order]
+            ids = st["id"][:].ravel()
+            if n > 0 and len(ids):
+                row = {int(i): r for r, i in enumerate(ids)}
+                x = st["position"][:]
+                for j, pid in enumerate(watched):
+                    if pid in row and np.isnan(t_lift[j]):
+                        gap = R - np.hypot(x[row[pid], 1], x[row[pid], 2])
+                        if gap - gap0[idx[j]] > 0.5 * dp:
+                            t_lift[j] = float(st.attrs["time"])
+            if with_volume and k in complete:
+                jv = st["deformed_volume"][:].ravel()[np.argsort(ids)]
                 volumes.setdefault("time", []).append(float(st.attrs["time"]))
                 for r in np.unique(reg0):
                     volumes.setdefault(int(r), []).append(float(jv[reg0 == r].sum()))
         regions = {}
-        for label, k in (("start", steps[0]), ("end", steps[-1])):
+        for label, k in (("start", steps[0]), ("end", complete[-1])):
             st = f["steps"][k]
             if "region" in st:
                 reg = st["region"][:].ravel()
@@ -332,35 +359,19 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=a.w, internal_fluid=a.internal_fluid)
+                relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
               f"  build/bin/tfsi run {src}/case {src}/run.yaml -n N -m M -o {run_dir}")
         return None
     t0 = time.time()
-    left = ""
-    try:
-        fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine,
-                    live=a.demo)
-    except SystemExit:
-        # An embolized clot that reaches the outlet ends the job (the engine's leaving-the-domain guard, exit 7):
-        # that is the natural end of the case; anything else is a failure.
-        log = open(os.path.join(run_dir, "log.tfsi")).read()
-        if "has left the fluid domain" not in log:
-            raise
-        left = log[log.index("FATAL:"):].splitlines()[0]
-        print(f"{name}: the clot left the tube: {left}", flush=True)
+    fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, a.np_fluid, a.np_engine,
+                live=a.demo)
     wall = time.time() - t0
     d = read_csv(run_dir, name)
     d = d[d["dt"] > 0]
-    sfile = os.path.join(run_dir, "output", f"{name}_summary.json")
-    if os.path.exists(sfile):
-        summary = json.load(open(sfile))
-    else:  # ended by the guard: the same numbers from the per-step log
-        hit = np.where(d["surface_damage"] >= 0.9)[0]
-        summary = dict(detach_time=float(d["time"][hit[0]]) if len(hit) else -1.0, particles=int(d["particles"][0]),
-                       steps=len(d), surface_damage_final=float(d["surface_damage"][-1]))
+    summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
     t_det = summary["detach_time"]
     # The engine's per-step cost split (printed at the stop and by the guards): fluid / transfer / PD / other.
     cost = None
@@ -489,6 +500,8 @@ def main():
                     help="thickness of the wall anchor layer in d_p (default: the horizon, 3 layers)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
+    ap.add_argument("--stop-when", choices=["end_time", "bodies_left"], default="end_time",
+                    help="run.stop_when: bodies_left ends a run once the clot has left through the outlet")
     ap.add_argument("--demo", action="store_true",
                     help="the main job (README): the coarse clot at 5 L/min with k_a = DEMO_KA, run into --out itself")
     ap.add_argument("--paper", action="store_true", help="the paper's resolution: d_p = 0.2 mm, n = 40, dt = 5e-5")
@@ -504,7 +517,7 @@ def main():
         a.dp, a.n, a.dt = 0.2e-3, 40, 5e-5
     if a.demo:
         a.ka, a.flow, a.dp, a.n, a.dx, a.courant = [DEMO_KA], ["5"], 0.8e-3, 8, 1e-3, 0.8
-        a.t_end, a.output_interval = DEMO_T_END, 0.005
+        a.t_end, a.output_interval, a.stop_when = DEMO_T_END, 0.005, "bodies_left"
         a.plot = a.plot or os.path.join(a.out, "demo")
     os.makedirs(a.out, exist_ok=True)
     rows = []

@@ -4,6 +4,7 @@
 #include "coupled_run.hpp"
 
 #include "detachment.hpp"
+#include "domain_exits.hpp"
 #include "engine_checkpoint.hpp"
 #include "fluid_force.hpp"
 #include "fluid_link.hpp"
@@ -76,8 +77,8 @@ class CoupledRun {
       Step s = receive_fluid();                     // the fluid's velocity at t (or its stop)
       if (s.fluid.write_time > 0) checkpoint_if_due(s);  // OpenFOAM wrote t: a restart point of the job
       if (s.stop) return finish(s);
+      check_domain(s);                              // every free particle still on the fluid mesh, or exited
       fluid_force(s);                               // I_f->s = F' o F (41) at the particles, (32)
-      check_domain(s);                              // every free particle still on the fluid mesh
       log_step(s);
       inject_fault(s);
       advance_solid(s);                             // prescribed motion, PD sub-cycles to t + dt
@@ -95,7 +96,9 @@ class CoupledRun {
 
   void start() {
     handshake();
+    exit_boundary_ = ExitBoundary(link_.receive_boundary(), cfg_);
     scene_ = std::make_unique<Scene>(cfg_, app_, hello_.start_time);
+    announce_exits();
     reaction_.resize(scene_->solid().size());
     detachment_.reset(*scene_);
     checkpoints_ = std::make_unique<EngineCheckpoints>(app_, (fs::path(cfg_.run.output_dir) / "checkpoints").string(),
@@ -107,12 +110,14 @@ class CoupledRun {
       take(scalars);
     }
     first_step_ = step_;
+    count_exits();
     open_output();
     regroup(restart_ ? &restored_boxes : nullptr);
     if (!restart_)
       output_->write(*scene_, detachment_, hello_.start_time, 0);
     else if (output_->last_file_time() < hello_.start_time - 1e-9 * std::max(1.0, std::fabs(hello_.start_time)))
       output_->write(*scene_, detachment_, hello_.start_time, step_, /*final_output=*/true);
+    if (restart_) output_->write_exits(exits_);  // the table as of the checkpoint
     progress_ = std::make_unique<Progress>(cfg_, first_step_, hello_.end_time);
     wall0_ = std::chrono::steady_clock::now();
   }
@@ -200,19 +205,45 @@ class CoupledRun {
     reaction_.relax(solid.v.data(), increment, target_.data());
   }
 
-  // A free deformable particle with no fluid cell under it has left the fluid domain (through an outlet, or
-  // through a wall without anchors); also catches bodies placed outside the mesh. Checked right after a
-  // regroup could have moved the active region, when the stencil is current.
+  // A free deformable particle with no fluid cell under it has left the fluid domain: through an exit patch
+  // (the outlet) it is taken out of the coupling and recorded; any other way (through a wall without anchors,
+  // or a body placed outside the mesh) ends the run. Checked right after a regroup could have moved the active
+  // region, when the stencil is current, and before the force (32) so that particles gone feel none.
   void check_domain(const Step& s) {
     CostSplit::Clock clock(cost_);
     if (!scene_->pd()) return;
     const SolidView& solid = scene_->solid();
     coverage_.resize(solid.size());
     transfer_.coverage(solid.x.data(), solid.size(), coverage_.data());
-    const auto lost = first_lost_particle(*scene_, coverage_, [this](const double* x) { return inside_some_cell(x); });
+    const std::vector<std::size_t> lost =
+        lost_particles(*scene_, coverage_, [this](const double* x) { return inside_some_cell(x); });
     std::optional<GuardFailure> failure;
-    if (lost) failure = lost_particle_failure(cfg_, solid, *lost, {s.index, s.fluid.time});
+    std::vector<char> keep(solid.size(), 1);
+    std::vector<long> left_now(cfg_.bodies.size(), 0);
+    for (const std::size_t k : lost) {
+      const int patch = exit_boundary_.patch_left_through(&solid.x[3 * k], cfg_.particles.spacing);
+      if (patch < 0) {
+        failure = lost_particle_failure(cfg_, solid, k, {s.index, s.fluid.time}, exit_boundary_.exit_patch_list());
+        break;
+      }
+      ExitRecord e;
+      e.id = solid.id[k];
+      e.body = solid.body[k];
+      e.time = s.fluid.time;
+      std::copy(&solid.x[3 * k], &solid.x[3 * k] + 3, e.x);
+      std::copy(&solid.v[3 * k], &solid.v[3 * k] + 3, e.v);
+      e.patch = patch;
+      e.volume = std::pow(cfg_.particles.spacing, 3);
+      exits_.push_back(e);
+      keep[k] = 0;
+      ++left_now[static_cast<std::size_t>(e.body)];
+    }
     fail_collectively(failure, s.fluid.time, s.index);
+    if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
+      scene_->retire(keep);
+      reaction_.keep(keep);
+    }
+    record_exits(left_now, s.fluid.time);
     clock.lap(CostSplit::other);
   }
 
@@ -278,7 +309,7 @@ class CoupledRun {
       const SolidView& solid = scene_->solid();
       std::vector<std::vector<double>> sums;
       transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)
-      link_.send_solid(sums, s.regroup_here);
+      link_.send_solid(sums, s.regroup_here, stop_requested_);
     }
     clock.lap(CostSplit::transfer);
   }
@@ -305,6 +336,7 @@ class CoupledRun {
     log_step(s);
     link_.acknowledge_stop();
     output_->write(*scene_, detachment_, s.fluid.time, step_, /*final_output=*/true);
+    if (any_exits_) output_->write_exits(exits_);
     write_summary(s);
     if (rank_ == 0) {
       print_cost(cost_, step_ - first_step_);
@@ -315,6 +347,62 @@ class CoupledRun {
   }
 
   // ---- helpers ----------------------------------------------------------------------------------------
+
+  void announce_exits() {
+    if (rank_ != 0) return;
+    const std::string list = exit_boundary_.exit_patch_list();
+    std::printf("[tfsi engine] exits of the fluid domain: %s\n",
+                list.empty() ? "none (a particle leaving the mesh ends the run)" : (list + " (" +
+                std::to_string(exit_boundary_.exit_faces()) + " faces)").c_str());
+    bool deformable = false;
+    for (const auto& b : cfg_.bodies) deformable = deformable || b.kind == config::BodyKind::Deformable;
+    if (cfg_.run.stop_when == config::StopWhen::BodiesLeft && (!deformable || list.empty()))
+      std::printf("[tfsi engine] warning: run.stop_when: bodies_left cannot trigger (%s); the run ends at the "
+                  "case's endTime\n",
+                  !deformable ? "no deformable body" : "the fluid mesh has no exit patch");
+  }
+
+  // After a restart: the per-body counts of the particles gone, from this rank's records (collective).
+  void count_exits() {
+    std::vector<long> mine(cfg_.bodies.size(), 0);
+    for (const ExitRecord& e : exits_) ++mine[static_cast<std::size_t>(e.body)];
+    left_.assign(cfg_.bodies.size(), 0);
+    MPI_Allreduce(mine.data(), left_.data(), static_cast<int>(mine.size()), MPI_LONG, MPI_SUM, app_);
+    for (long n : left_) any_exits_ = any_exits_ || n > 0;
+    update_stop_request(hello_.start_time);
+  }
+
+  // The exits of this step (this rank's count per body): the global tally, a line on rank 0, and with
+  // run.stop_when bodies_left the request to end the run once every deformable body has gone (collective).
+  void record_exits(const std::vector<long>& mine, double t) {
+    std::vector<long> now(mine.size(), 0);
+    MPI_Allreduce(mine.data(), now.data(), static_cast<int>(mine.size()), MPI_LONG, MPI_SUM, app_);
+    for (std::size_t b = 0; b < now.size(); ++b) {
+      if (now[b] == 0) continue;
+      left_[b] += now[b];
+      any_exits_ = true;
+      if (rank_ == 0)
+        std::printf("[tfsi engine] t = %.6g s: %ld particle(s) of body '%s' left the fluid domain (%ld of %ld gone)\n",
+                    t, now[b], cfg_.bodies[b].name.c_str(), left_[b], scene_->free_particles()[b]);
+    }
+    update_stop_request(t);
+  }
+
+  void update_stop_request(double t) {
+    if (cfg_.run.stop_when != config::StopWhen::BodiesLeft || stop_requested_) return;
+    bool all_gone = false;
+    for (std::size_t b = 0; b < left_.size(); ++b) {
+      if (scene_->free_particles()[b] == 0) continue;
+      all_gone = left_[b] == scene_->free_particles()[b];
+      if (!all_gone) break;
+    }
+    if (!all_gone) return;
+    stop_requested_ = true;
+    stopped_by_ = "bodies_left";
+    if (rank_ == 0)
+      std::printf("[tfsi engine] every deformable body has left the fluid domain at t = %.6g s: the run ends after "
+                  "the next step (run.stop_when: bodies_left)\n", t);
+  }
 
   void checkpoint_if_due(const Step& s) {
     const double t = s.fluid.time;
@@ -332,7 +420,7 @@ class CoupledRun {
   }
 
   EngineState state(EngineScalars& scalars) {
-    return {*scene_, detachment_, reaction_, ke_guard_, announced_, scalars};
+    return {*scene_, detachment_, reaction_, ke_guard_, announced_, exits_, scalars};
   }
   EngineScalars scalars_now() const {
     EngineScalars e;
@@ -388,6 +476,8 @@ class CoupledRun {
   }
 
   void write_summary(const Step& s) {
+    const std::vector<ExitRecord> all_exits = gather_exits(exits_, app_);
+    const std::vector<Fragment> frags = fragments(*scene_, all_exits, app_);
     if (rank_ != 0) return;
     RunSummary r;
     r.run = cfg_.run.name;
@@ -407,6 +497,8 @@ class CoupledRun {
     r.detach_time = detachment_.clot_time;
     r.max_damage = detachment_.max_damage;
     r.cost = cost_;
+    r.stopped_by = stopped_by_;
+    r.exits_json = exits_json(all_exits, frags, cfg_, scene_->free_particles(), exit_boundary_);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     engine::write_summary((fs::path(cfg_.run.output_dir) / (cfg_.run.name + "_summary.json")).string(), r);
   }
@@ -533,6 +625,12 @@ class CoupledRun {
   long exchanged_total_ = 0;
   int regroups_ = 0;
   std::vector<double> target_;         // the target of (32) at the coupled particles, 3 per particle
+  ExitBoundary exit_boundary_;         // the fluid mesh's exit patches
+  std::vector<ExitRecord> exits_;      // this rank's particles that left the fluid domain
+  std::vector<long> left_;             // per body: particles gone (all ranks)
+  bool any_exits_ = false;
+  bool stop_requested_ = false;        // run.stop_when bodies_left: asked the fluid to end the run
+  std::string stopped_by_ = "end_time";
   std::vector<double> coverage_;       // pMesh coverage of the coupled particles
   int last_substeps_ = 0;
   long step_ = 0, first_step_ = 0;     // steps taken; the first step of this run (a restart's checkpoint step)

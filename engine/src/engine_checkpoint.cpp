@@ -43,6 +43,8 @@ constexpr std::pair<const char*, double EngineScalars::*> scalar_datasets[] = {
 //   rigid_id, rigid_x, rigid_v              static / prescribed particles: id, position, velocity
 //   reaction_id, reaction_v_prev, reaction_relaxed   the reaction filter of every particle it has seen
 //   boxes_per_rank, boxes_valid, boxes_min, boxes_max   the active boxes each engine rank announced
+//   exit_id, exit_body, exit_time, exit_position, exit_velocity, exit_patch, exit_volume
+//                             the particles that left the fluid domain (out of the coupling since)
 //   ke_history                the kinetic-energy guard's window
 //   layout                    (particles, engine ranks, deformable particles): another scene is refused
 
@@ -121,7 +123,25 @@ void EngineCheckpoints::write(double t, long step, const EngineState& st) const 
                             g_reaction_d = gather(reaction_d);
   const std::vector<double> g_box_count = gather(box_count), g_box_valid = gather(box_valid),
                             g_box_min = gather(box_min), g_box_max = gather(box_max);
+  const std::vector<ExitRecord> exits = gather_exits(st.exits, app_);
   if (rank_ != 0) return;
+  std::vector<double> exit_id, exit_body, exit_time, exit_x, exit_v, exit_patch, exit_volume;
+  for (const ExitRecord& e : exits) {
+    exit_id.push_back(static_cast<double>(e.id));
+    exit_body.push_back(e.body);
+    exit_time.push_back(e.time);
+    append(exit_x, e.x, 3);
+    append(exit_v, e.v, 3);
+    exit_patch.push_back(e.patch);
+    exit_volume.push_back(e.volume);
+  }
+  c.integer["exit_id"] = as_integers(exit_id);
+  c.integer["exit_body"] = as_integers(exit_body);
+  c.real["exit_time"] = exit_time;
+  c.real["exit_position"] = exit_x;
+  c.real["exit_velocity"] = exit_v;
+  c.integer["exit_patch"] = as_integers(exit_patch);
+  c.real["exit_volume"] = exit_volume;
   c.integer["rigid_id"] = as_integers(g_rigid_id);
   c.real["rigid_x"] = g_rigid_x;
   c.real["rigid_v"] = g_rigid_v;
@@ -209,6 +229,39 @@ long EngineCheckpoints::restore(double t0, const EngineState& st, std::vector<Bo
       }
     }
     scene.refresh();
+    // The particles that had left the domain: this rank's records, and out of the coupling again.
+    st.exits.clear();
+    if (pd) {
+      std::unordered_map<std::int64_t, std::size_t> local_of;  // output id -> local PD index (owned)
+      for (std::size_t i = 0; i < pd->local().size(); ++i)
+        if (pd->owned()[i]) local_of[scene.pd_output_id()[static_cast<std::size_t>(pd->global_ids()[i])]] = i;
+      const auto& eid = integer_dataset(c, hit->path, "exit_id");
+      const auto& ebody = integer_dataset(c, hit->path, "exit_body");
+      const auto& etime = dataset(c, hit->path, "exit_time");
+      const auto& ex = dataset(c, hit->path, "exit_position");
+      const auto& ev = dataset(c, hit->path, "exit_velocity");
+      const auto& epatch = integer_dataset(c, hit->path, "exit_patch");
+      const auto& evol = dataset(c, hit->path, "exit_volume");
+      std::vector<std::size_t> gone;
+      for (std::size_t k = 0; k < eid.size(); ++k) {
+        const auto it = local_of.find(eid[k]);
+        if (it == local_of.end()) continue;
+        ExitRecord e;
+        e.id = eid[k];
+        e.body = static_cast<int>(ebody.at(k));
+        e.time = etime.at(k);
+        for (int a = 0; a < 3; ++a) {
+          e.x[a] = ex.at(3 * k + a);
+          e.v[a] = ev.at(3 * k + a);
+        }
+        e.patch = static_cast<int>(epatch.at(k));
+        e.volume = evol.at(k);
+        st.exits.push_back(e);
+        gone.push_back(it->second);
+      }
+      scene.retire_local(gone);
+      st.reaction.resize(scene.solid().size());
+    }
     std::unordered_map<std::int64_t, std::size_t> coupled_at;
     const SolidView& s = scene.solid();
     for (std::size_t p = 0; p < s.size(); ++p) coupled_at[s.id[p]] = p;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "detachment.hpp"
+#include "domain_exits.hpp"
 #include "fluid_force.hpp"
 #include "guards.hpp"
 #include "rigid_cloud.hpp"
@@ -35,6 +36,7 @@ struct EngineState {
   ReactionFilter& reaction;
   KineticEnergyGuard& kinetic_energy;
   std::vector<Box>& announced_boxes;  // this rank's active boxes of the last regroup
+  std::vector<ExitRecord>& exits;      // this rank's particles that left the fluid domain
   EngineScalars& scalars;
 };
 

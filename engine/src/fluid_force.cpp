@@ -67,6 +67,21 @@ void ReactionFilter::relax(const double* v, const std::vector<double>& inc, doub
   any_seen_ = any_seen_ || !seen_.empty();
 }
 
+void ReactionFilter::keep(const std::vector<char>& keep) {
+  std::size_t w = 0;
+  for (std::size_t p = 0; p < seen_.size(); ++p) {
+    if (!keep[p]) continue;
+    for (int k = 0; k < 3; ++k) {
+      v_prev_[3 * w + k] = v_prev_[3 * p + k];
+      d_[3 * w + k] = d_[3 * p + k];
+    }
+    seen_[w++] = seen_[p];
+  }
+  v_prev_.resize(3 * w);
+  d_.resize(3 * w);
+  seen_.resize(w);
+}
+
 void ReactionFilter::restore(std::size_t k, const double* v_prev, const double* d) {
   std::copy(v_prev, v_prev + 3, v_prev_.begin() + 3 * k);
   std::copy(d, d + 3, d_.begin() + 3 * k);

@@ -58,6 +58,9 @@ class ReactionFilter {
 
   config::InternalFluid internal() const { return internal_; }
 
+  // The coupled view lost particles: keep[k] = 1 for those that stay (in order).
+  void keep(const std::vector<char>& keep);
+
   // Checkpoint: per particle v_prev(3) and the relaxed difference d(3), and whether it was seen.
   const std::vector<double>& v_prev() const { return v_prev_; }
   const std::vector<double>& relaxed() const { return d_; }

@@ -1,6 +1,7 @@
 #include "fluid_link.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace tfsi::engine {
@@ -29,6 +30,28 @@ cpl::FluidHello FluidLink::exchange_hellos(const cpl::EngineHello& mine) {
                              " ranks but the intercommunicator has " + std::to_string(n_fluid_),
                    3);
   return hello;
+}
+
+FluidBoundary FluidLink::receive_boundary() {
+  FluidBoundary b;
+  std::int64_t count = 0;
+  cpl::recv_from_remote_leader(inter_, app_, &count, sizeof count, cpl::tag_patches, timeout_, "the fluid's patch count");
+  std::vector<cpl::PatchRecord> table(static_cast<std::size_t>(count));
+  if (count > 0)
+    cpl::recv_from_remote_leader(inter_, app_, table.data(), static_cast<int>(count * sizeof(cpl::PatchRecord)),
+                                 cpl::tag_patches, timeout_, "the fluid's patch table");
+  for (const cpl::PatchRecord& r : table) {
+    b.patch_names.emplace_back(r.name, strnlen(r.name, sizeof r.name));
+    b.patch_kinds.push_back(r.kind);
+  }
+  std::vector<std::vector<double>> faces;
+  cpl::recv_all_sized(inter_, faces, cpl::tag_faces, timeout_, "the fluid's boundary faces");
+  for (int f = 0; f < n_fluid_; ++f) {
+    if (faces[f].size() % cpl::face_stride != 0)
+      cpl::abort_job(side, "malformed boundary message from fluid rank " + std::to_string(f), 3);
+    b.open_faces.insert(b.open_faces.end(), faces[f].begin(), faces[f].end());
+  }
+  return b;
 }
 
 std::vector<FluidCells> FluidLink::regroup(const std::vector<Box>& boxes, MeshTotals& totals) {
@@ -99,11 +122,12 @@ std::vector<const double*> FluidLink::velocities() const {
   return u;
 }
 
-void FluidLink::send_solid(const std::vector<std::vector<double>>& sums, bool regroup_next) {
+void FluidLink::send_solid(const std::vector<std::vector<double>>& sums, bool regroup_next, bool stop_request) {
   std::vector<std::vector<double>> out(n_fluid_);
   for (int f = 0; f < n_fluid_; ++f) {
     cpl::StepHeader h;
     h.regroup = regroup_next ? 1 : 0;
+    h.stop_request = stop_request ? 1 : 0;
     h.n_cells = static_cast<double>(sums[f].size() / cpl::solid_stride);
     const auto head = h.pack();
     out[f].assign(head.begin(), head.end());

@@ -9,9 +9,17 @@
 
 #include <mpi.h>
 
+#include <string>
 #include <vector>
 
 namespace tfsi::engine {
+
+// The fluid mesh's boundary patches and the faces of the open ones (from every fluid rank).
+struct FluidBoundary {
+  std::vector<std::string> patch_names;
+  std::vector<coupling::PatchKind> patch_kinds;
+  std::vector<double> open_faces;  // face_stride doubles per face, all fluid ranks' concatenated
+};
 
 // Totals of the whole fluid mesh, as the fluid ranks report them at each regroup.
 struct MeshTotals {
@@ -29,6 +37,9 @@ class FluidLink {
   // Start-up: receives the fluid's hello, sends ours; aborts on a protocol or rank-count mismatch.
   coupling::FluidHello exchange_hellos(const coupling::EngineHello& mine);
 
+  // Start-up, after the hellos: the boundary patches and the open patches' faces.
+  FluidBoundary receive_boundary();
+
   // Regroup phase: this rank's active boxes (invalid ones are skipped) to every fluid rank; back the
   // geometry of the cells overlapping them, per fluid rank, and the mesh totals.
   std::vector<FluidCells> regroup(const std::vector<Box>& boxes, MeshTotals& totals);
@@ -40,7 +51,8 @@ class FluidLink {
   std::vector<const double*> velocities() const;
 
   // Step phase, engine -> fluid: partial sums of B (37) per received cell (5 per cell, per fluid rank).
-  void send_solid(const std::vector<std::vector<double>>& partial_sums, bool regroup_next);
+  // stop_request: ask the fluid to end the run after its next step.
+  void send_solid(const std::vector<std::vector<double>>& partial_sums, bool regroup_next, bool stop_request);
   void acknowledge_stop();
 
  private:

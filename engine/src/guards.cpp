@@ -5,21 +5,24 @@
 
 namespace tfsi::engine {
 
-std::optional<std::size_t> first_lost_particle(const Scene& scene, const std::vector<double>& coverage,
-                                              const std::function<bool(const double*)>& inside_fluid_cell) {
+std::vector<std::size_t> lost_particles(const Scene& scene, const std::vector<double>& coverage,
+                                        const std::function<bool(const double*)>& inside_fluid_cell) {
   const SolidView& s = scene.solid();
+  std::vector<std::size_t> lost;
   for (std::size_t k = scene.rigid_count(); k < s.size(); ++k)
-    if (scene.is_free(k) && coverage[k] <= 0.0 && !inside_fluid_cell(&s.x[3 * k])) return k;
-  return std::nullopt;
+    if (scene.is_free(k) && coverage[k] <= 0.0 && !inside_fluid_cell(&s.x[3 * k])) lost.push_back(k);
+  return lost;
 }
 
-GuardFailure lost_particle_failure(const config::RunConfig& cfg, const SolidView& s, std::size_t k, StepStamp at) {
-  char buf[512];
+GuardFailure lost_particle_failure(const config::RunConfig& cfg, const SolidView& s, std::size_t k, StepStamp at,
+                                   const std::string& exits) {
+  char buf[768];
   std::snprintf(buf, sizeof buf,
                 "particle %lld (body '%s') at (%.6g, %.6g, %.6g) m has left the fluid domain (no fluid cell "
-                "under it) at step %ld, t = %.9g s; a last output was written",
+                "under it) at step %ld, t = %.9g s, not through an exit patch (%s): it went through a wall or "
+                "started outside the mesh; a last output was written",
                 static_cast<long long>(s.id[k]), cfg.bodies[s.body[k]].name.c_str(), s.x[3 * k], s.x[3 * k + 1],
-                s.x[3 * k + 2], at.step, at.time);
+                s.x[3 * k + 2], at.step, at.time, exits.empty() ? "the mesh has none" : ("exits: " + exits).c_str());
   return {buf, 7};
 }
 

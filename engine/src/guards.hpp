@@ -27,10 +27,12 @@ struct StepStamp {
 
 // A free deformable particle with no part of its cuboid on the pMesh (coverage[k] <= 0, 0..n of the view)
 // that is not inside any received fluid cell either (`inside_fluid_cell`) has left the fluid domain.
-// Returns the coupled index of the first such particle.
-std::optional<std::size_t> first_lost_particle(const Scene& scene, const std::vector<double>& coverage,
-                                              const std::function<bool(const double*)>& inside_fluid_cell);
-GuardFailure lost_particle_failure(const config::RunConfig& cfg, const SolidView& s, std::size_t k, StepStamp at);
+// Returns the coupled indices of such particles (exits through an opening are sorted out by domain_exits.hpp).
+std::vector<std::size_t> lost_particles(const Scene& scene, const std::vector<double>& coverage,
+                                        const std::function<bool(const double*)>& inside_fluid_cell);
+// A lost particle that did not leave through an exit patch (through a wall, or placed outside the mesh).
+GuardFailure lost_particle_failure(const config::RunConfig& cfg, const SolidView& s, std::size_t k, StepStamp at,
+                                   const std::string& exits);
 
 // More PD sub-steps in one fluid step than pd.max_substeps (a stiffening or runaway body).
 std::optional<GuardFailure> check_substeps(const config::RunConfig& cfg, int substeps, double fluid_dt, StepStamp at);

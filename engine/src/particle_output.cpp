@@ -61,4 +61,28 @@ void ParticleOutput::write(const Scene& scene, const Detachment& detachment, dou
     while (next_time <= t + 1e-9 * std::max(1.0, std::fabs(t))) next_time += interval_;
 }
 
+void ParticleOutput::write_exits(const std::vector<ExitRecord>& mine) {
+  const std::size_t n = mine.size();
+  std::vector<std::int64_t> id(n);
+  std::vector<double> body(n), time(n), x(3 * n), v(3 * n), patch(n), volume(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const ExitRecord& e = mine[k];
+    id[k] = e.id;
+    body[k] = e.body;
+    time[k] = e.time;
+    patch[k] = e.patch;
+    volume[k] = e.volume;
+    for (int a = 0; a < 3; ++a) {
+      x[3 * k + a] = e.x[a];
+      v[3 * k + a] = e.v[a];
+    }
+  }
+  output::TableView t;
+  t.count = n;
+  t.id = id.data();
+  t.columns = {{"body", body.data(), 1},   {"time", time.data(), 1},     {"position", x.data(), 3},
+               {"velocity", v.data(), 3}, {"patch", patch.data(), 1},   {"volume", volume.data(), 1}};
+  writer_->write_table("exits", t);
+}
+
 }  // namespace tfsi::engine

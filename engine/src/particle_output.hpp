@@ -4,6 +4,7 @@
 #pragma once
 
 #include "detachment.hpp"
+#include "domain_exits.hpp"
 #include "scene.hpp"
 #include "tfsi/output/particle_writer.hpp"
 
@@ -27,6 +28,9 @@ class ParticleOutput {
 
   // Writes when due (every interval, at step 0) or when `final_output` (once per time). Collective.
   void write(const Scene& scene, const Detachment& detachment, double t, long step, bool final_output = false);
+
+  // The particles of this rank that left the fluid domain, as the table /exits of the particle file. Collective.
+  void write_exits(const std::vector<ExitRecord>& mine);
 
   // Checkpointed schedule.
   double next_time = 0;       // next due output time

@@ -86,6 +86,8 @@ struct RunSummary {
   double surface_damage = 0, detach_time = -1, max_damage = 0;
   CostSplit cost;
   double wall_s = 0;
+  std::string stopped_by = "end_time";  // what ended the run: end_time or bodies_left (run.stop_when)
+  std::string exits_json;               // the "exits" and "fragments" members (domain_exits.hpp)
 };
 void write_summary(const std::string& path, const RunSummary& s);
 

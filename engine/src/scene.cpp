@@ -4,6 +4,7 @@
 #include "wall_anchors.hpp"
 #include "tfsi/coupling/protocol.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -20,6 +21,7 @@ Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time) : cf
                                            std::to_string(cfg_.particles.spacing) + " m (shapes smaller than d_p?)",
                         2);
   n_global_ = all.size();
+  free_per_body_.assign(cfg_.bodies.size(), 0);
   all_static_ = true;
   for (const auto& b : cfg_.bodies) all_static_ = all_static_ && b.kind == config::BodyKind::Static;
   // Static and prescribed particles: slabs of equal count. Deformable ones: one distributed PD model.
@@ -114,6 +116,12 @@ void Scene::make_pd_model(const std::vector<double>& x_def) {
     mass += m.material(i).rho * m.volumes()[i];
   }
   MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
+  std::vector<long> free_local(cfg_.bodies.size(), 0);
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if (pd_->owned()[i] && !m.is_prescribed(i))
+      ++free_local[static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])])];
+  free_per_body_.assign(cfg_.bodies.size(), 0);
+  MPI_Allreduce(free_local.data(), free_per_body_.data(), static_cast<int>(free_local.size()), MPI_LONG, MPI_SUM, app_);
   MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
   has_walls_ = global[1] > 0;
   if (rank_ == 0 && (global[0] > 0 || !anchors.empty()))
@@ -160,6 +168,36 @@ int Scene::advance_pd(const double* target, double coeff, double dt) {
   }
   m.set_drag(drag_target_.data(), drag_coeff_.data());
   return pd_->advance(dt);
+}
+
+std::vector<std::size_t> Scene::retire(const std::vector<char>& keep) {
+  const std::size_t n0 = cloud_.size();
+  std::vector<std::size_t> gone;
+  std::size_t w = n0;
+  for (std::size_t q = n0; q < solid_.id.size(); ++q) {
+    const std::size_t k = q - n0;
+    if (!keep[q]) {
+      gone.push_back(pd_index_[k]);
+      continue;
+    }
+    solid_.id[w] = solid_.id[q];
+    solid_.body[w] = solid_.body[q];
+    pd_index_[w - n0] = pd_index_[k];
+    ++w;
+  }
+  solid_.id.resize(w);
+  solid_.body.resize(w);
+  pd_index_.resize(w - n0);
+  retired_.insert(retired_.end(), gone.begin(), gone.end());
+  refresh();
+  return gone;
+}
+
+void Scene::retire_local(const std::vector<std::size_t>& pd_local) {
+  std::vector<char> keep(solid_.size(), 1);
+  for (std::size_t k = 0; k < pd_index_.size(); ++k)
+    if (std::find(pd_local.begin(), pd_local.end(), pd_index_[k]) != pd_local.end()) keep[cloud_.size() + k] = 0;
+  retire(keep);
 }
 
 bool Scene::is_free(std::size_t k) const {

@@ -60,8 +60,22 @@ class Scene {
   // Some deformable particle holds adhesive bonds (the clot surface damage (52) is defined).
   bool has_walls() const { return has_walls_; }
   double pd_mass() const { return pd_mass_; }  // total mass of the deformable bodies (all ranks)
+  // Per body: its free (not clamped) PD particles over all ranks (0 for static and prescribed bodies).
+  const std::vector<long>& free_particles() const { return free_per_body_; }
   // Is coupled particle k free (a PD particle that is not clamped)?
   bool is_free(std::size_t k) const;
+  // Per global PD particle: its body and its output id.
+  const std::vector<int>& pd_body() const { return def_body_; }
+  const std::vector<std::int64_t>& pd_output_id() const { return def_id_; }
+  double spacing() const { return cfg_.particles.spacing; }
+
+  // Takes coupled particles out of the coupling (they left the fluid domain): they drop out of the view, their
+  // fluid force is zero from now on, and the PD model carries them on with the rest of their body. keep: per
+  // coupled particle before the call, 1 = stays. Returns the local PD indices taken out.
+  std::vector<std::size_t> retire(const std::vector<char>& keep);
+  // The local PD particles taken out so far (checkpointed), and their restore.
+  const std::vector<std::size_t>& retired() const { return retired_; }
+  void retire_local(const std::vector<std::size_t>& pd_local);
 
   // ---- the static/prescribed part --------------------------------------------------------------
   RigidCloud& rigid() { return cloud_; }
@@ -85,6 +99,8 @@ class Scene {
   std::vector<double> region_;
   bool has_walls_ = false;
   double pd_mass_ = 0;
+  std::vector<long> free_per_body_;
+  std::vector<std::size_t> retired_;               // local PD indices out of the coupling
   std::vector<double> drag_target_, drag_coeff_;   // advance_pd's buffers over the local PD particles
   SolidView solid_;
 };

@@ -2,6 +2,7 @@
 #include "fvOptions.H"
 #include "tfsiDirectForcing.H"
 #include "uniformDimensionedFields.H"
+#include "wallPolyPatch.H"
 
 #include "tfsi/coupling/cell_fields.hpp"
 #include "tfsi/coupling/protocol.hpp"
@@ -56,7 +57,8 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     inter_(MPI_COMM_NULL),
     ownMpi_(false),
     lastExchange_(-1),
-    stopped_(false)
+    stopped_(false),
+    stopRequested_(false)
 {
     checkCase();
     storeField<volScalarField>(mesh_, "alpha_s", dimensionedScalar(dimless, Zero));
@@ -74,6 +76,7 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     );
     gMax->store();
     computeCells();
+    sendBoundary();
     measureForcing();
     endpoint_->regroup(cells_);
     execute();
@@ -162,6 +165,39 @@ void Foam::tfsiAdapter::connect()
     Info<< "tfsiCoupling: connected to engine run '" << engine.run_name << "' on " << engine.n_engine_ranks
         << " rank(s), " << hello.n_fluid_ranks << " fluid rank(s), solid force "
         << (endpoint_->reaction_force() ? "reaction" : "slip") << endl;
+}
+
+
+void Foam::tfsiAdapter::sendBoundary()
+{
+    // The patch table (walls and openings; constraint patches such as empty, symmetry, wedge, cyclic and
+    // processor are no boundary a particle can leave through) and this rank's faces of the openings.
+    const polyBoundaryMesh& bm = mesh_.boundaryMesh();
+    const pointField& pts = mesh_.points();
+    std::vector<cpl::PatchRecord> table;
+    std::vector<double> faces;
+    forAll(bm, pi)
+    {
+        const polyPatch& pp = bm[pi];
+        if (polyPatch::constraintType(pp.type())) continue;
+        cpl::PatchRecord r;
+        std::strncpy(r.name, pp.name().c_str(), sizeof(r.name) - 1);
+        r.kind = isA<wallPolyPatch>(pp) ? cpl::PatchKind::wall : cpl::PatchKind::open;
+        const double index = table.size();
+        table.push_back(r);
+        if (r.kind != cpl::PatchKind::open) continue;
+        const vectorField& Cf = pp.faceCentres();
+        const vectorField& Sf = pp.faceAreas();
+        forAll(pp, fi)
+        {
+            const face& f = pp[fi];
+            scalar radius = 0;
+            forAll(f, k) radius = max(radius, mag(pts[f[k]] - Cf[fi]));
+            const vector n = Sf[fi]/mag(Sf[fi]);
+            faces.insert(faces.end(), {index, Cf[fi].x(), Cf[fi].y(), Cf[fi].z(), n.x(), n.y(), n.z(), radius});
+        }
+    }
+    endpoint_->send_boundary(table, faces);
 }
 
 
@@ -263,6 +299,14 @@ void Foam::tfsiAdapter::execute()
         u = sent_.data();
     }
     if (endpoint_->exchange(header(), u, cells_, solid_)) storeSolid();
+    if (endpoint_->stop_requested() && !stopRequested_)
+    {
+        // run.stop_when bodies_left: one more step with these solid fields, then write and end.
+        stopRequested_ = true;
+        Info<< "tfsiCoupling: the engine reports every deformable body gone from the domain; ending the run "
+            << "after this step" << endl;
+        t.stopAt(Time::stopAtControls::saWriteNow);
+    }
 }
 
 

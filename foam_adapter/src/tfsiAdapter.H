@@ -53,6 +53,7 @@ class tfsiAdapter
 
         label lastExchange_;
         bool stopped_;
+        bool stopRequested_;
 
 
     // Private Member Functions
@@ -60,6 +61,7 @@ class tfsiAdapter
         void connect();
         void checkCase() const;
         void computeCells();
+        void sendBoundary();
         void measureForcing();
         void storeSolid();
         tfsi::coupling::StepHeader header() const;

@@ -15,11 +15,18 @@ Scenarios (one per ctest test):
   guards      a particle pushed out of the mesh (exit 7), sub-steps above pd.max_substeps, a speed above
               pd.max_speed, kinetic energy above its bound (exit 6): each ends the job promptly, non-zero,
               naming the reason, with a readable last output;
-  faults      a fluid that aborts, and an engine that throws, end the whole job promptly with the reason.
+  faults      a fluid that aborts, and an engine that throws, end the whole job promptly with the reason;
+  outflow     a free block carried through the outlet: exit 0, every particle recorded once (time, place, patch)
+              in the summary and the particle file, the run ends early with run.stop_when bodies_left, the
+              outputs before the end equal a run to the end time bit for bit, and a restart taken while the block
+              was leaving continues it bit for bit;
+  wall        the same block pushed through a wall instead (an outlet elsewhere): the job fails (exit 7) naming
+              the particle.
 
 usage: dummy_test.py --bin BUILD/bin --work DIR SCENARIO
 """
 import argparse
+import math
 import os
 import shutil
 import subprocess
@@ -238,11 +245,91 @@ def scenario_faults(b, work):
     check(wall < 30, f"... promptly ({wall:.1f} s)")
 
 
+def exits_table(run, name):
+    with h5py.File(os.path.join(run, "output", f"{name}.h5"), "r") as f:
+        if "exits" not in f:
+            return None
+        g = f["exits"]
+        return {d: g[d][:] for d in g}
+
+
+def scenario_outflow(b, work):
+    import json
+    cfg = config("clot", walls=[])
+    cfg["bodies"][0]["material"]["adhesion"] = 0
+    cfg["run"]["output_interval"] = 0.02
+    flow = ["--flow", "1.0", "0", "0", "--outlet", "x+"]
+    until_end = dict(cfg, run=dict(cfg["run"], stop_when="end_time"))
+    early = dict(cfg, run=dict(cfg["run"], stop_when="bodies_left"))
+    p, _, full = launch(b, work, "outflow_end", until_end, end=0.6, dummy=flow)
+    if not ok(p, "outflow, run to the end time"):
+        return
+    p, _, stop = launch(b, work, "outflow_early", early, end=0.6, dummy=flow)
+    if not ok(p, "outflow, stop_when bodies_left"):
+        return
+    sa = json.load(open(os.path.join(full, "output", "clot_summary.json")))
+    sb = json.load(open(os.path.join(stop, "output", "clot_summary.json")))
+    body = sb["exits"]["bodies"][0]
+    n = body["free_particles"]
+    check(n == 60 and body["left"] == n and body["patches"] == {"outlet": n},
+          f"every particle of the block left through 'outlet' ({body})")
+    check(sb["stopped_by"] == "bodies_left" and sa["stopped_by"] == "end_time", "the summaries say what ended each run")
+    check(body["left_at"] is not None and sb["end_time"] < 0.6 and abs(sb["end_time"] - body["left_at"] - 0.002) < 1e-9,
+          f"the run ended one step after the last particle left ({body['left_at']} s; end {sb['end_time']} s)")
+    check(sa["end_time"] > 0.59, f"the other run went on to the end time ({sa['end_time']} s)")
+    frags = sb["fragments"]
+    check(len(frags) == 1 and frags[0]["particles"] == n and frags[0]["left"] == n,
+          f"the block left as one fragment of {n} particles ({frags})")
+    ta, tb = exits_table(full, "clot"), exits_table(stop, "clot")
+    check(tb is not None and len(tb["id"]) == n and len(set(tb["id"])) == n, "the particle file's /exits lists each particle once")
+    check(tb is not None and (tb["position"][:, 0] > 0.4).all() and np.allclose(tb["patch"], 1),
+          "each recorded exit lies beyond the outlet plane x = 0.4")
+    order = lambda t: np.argsort(t["id"])  # noqa: E731
+    check(ta is not None and tb is not None and all(np.array_equal(ta[k][order(ta)], tb[k][order(tb)]) for k in ta),
+          "both runs record the same exits bit for bit")
+    oa, ob = outputs(full, "clot"), outputs(stop, "clot")
+    check(len(ob) < len(oa) and same_outputs(oa[:len(ob) - 1], ob[:-1]),
+          f"the outputs of the stopped run ({len(ob)}) equal the full run's up to its end, bit for bit")
+    counts = [len(f["id"]) for _, f in oa]
+    check(counts[0] == n and counts[-1] == 0 and all(x >= y for x, y in zip(counts, counts[1:])),
+          f"the particles drop out of the outputs as they leave ({counts})")
+    # Restart in the middle of the exit: the checkpoint carries who left. A time on both the output (0.02 s) and
+    # the checkpoint (0.05 s) grid, so that the run to it writes no output the uninterrupted one does not.
+    t_first = body["first_exit_time"]
+    t_mid = round(0.1 * math.ceil((t_first + 1e-9) / 0.1), 6)
+    p, _, half = launch(b, work, "outflow_half", until_end, end=t_mid, dummy=flow)
+    if not ok(p, f"outflow, run to {t_mid} s"):
+        return
+    left_then = json.load(open(os.path.join(half, "output", "clot_summary.json")))["exits"]["bodies"][0]["left"]
+    p, _, half = launch(b, work, "outflow_half", until_end, end=0.6, start=t_mid, restart=True, fresh=False, dummy=flow)
+    if not ok(p, f"outflow, --restart from {t_mid} s"):
+        return
+    check(0 < left_then < n, f"the restart point lies inside the exit ({left_then} of {n} gone at {t_mid} s)")
+    oc, tc = outputs(half, "clot"), exits_table(half, "clot")
+    check(same_outputs(oa, oc), "the restarted run's outputs equal the uninterrupted run's bit for bit")
+    check(tc is not None and all(np.array_equal(ta[k][order(ta)], tc[k][order(tc)]) for k in ta if k != "time")
+          and np.allclose(ta["time"][order(ta)], tc["time"][order(tc)], rtol=0, atol=1e-14),
+          "... and so do its exits (the times to 1e-14 s: the restarted clock)")
+
+
+def scenario_wall(b, work):
+    cfg = config("wall", walls=[])
+    cfg["bodies"][0]["material"]["adhesion"] = 0
+    p, wall, _ = launch(b, work, "wall", cfg, end=1.0, dummy=["--flow", "0", "1.0", "0", "--outlet", "x+"])
+    if p is None:
+        return
+    text = p.stdout + p.stderr
+    check(p.returncode == 7, f"a particle pushed through a wall ends the job with exit 7 ({p.returncode})")
+    check("particle " in text and "body 'block'" in text and "not through an exit patch (exits: outlet)" in text,
+          "the message names the particle, its body and the exits it did not take")
+    check(wall < 60, f"promptly ({wall:.1f} s)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bin", required=True, help="the build's bin/ folder (tfsi-engine, tfsi-fluid-dummy)")
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults"])
+    ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults", "outflow", "wall"])
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     globals()["scenario_" + a.scenario](a.bin, a.work)

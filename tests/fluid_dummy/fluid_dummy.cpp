@@ -5,7 +5,8 @@
 //
 //   mpirun -np F tfsi-fluid-dummy [options] : -np M tfsi-engine run CONFIG.yaml [--restart]
 //
-// The mesh is the box [--lo, --hi] with --cells nx ny nz cells, split along x into F slabs. The velocity is
+// The mesh is the box [--lo, --hi] with --cells nx ny nz cells, split along x into F slabs. Its boundary is the
+// wall patch "walls", except the side named by --outlet (x-, x+, y-, y+, z- or z+), the open patch "outlet". The velocity is
 // u = ramp(t) (--flow + --shear (z - lo_z) e_x), ramp(t) = min(1, t / --ramp). The fluid does not respond to the
 // forcing; the forcing coefficient the engine's reaction velocity and diagnostics need is that of a row with
 // A_P = 1/dt (c/V = g/(1 - g)/dt with g capped at the engine's g_max). Time runs from --start to --end in steps
@@ -39,12 +40,14 @@ struct Options {
   double shear = 0, ramp = 0;
   long fail_step = -1;
   std::string state_dir;
+  int outlet_axis = -1, outlet_side = 0;  // --outlet: the open side of the box (axis, 0 = low / 1 = high)
 };
 
 [[noreturn]] void usage(const char* why) {
   std::fprintf(stderr,
                "tfsi-fluid-dummy: %s\nusage: tfsi-fluid-dummy [--lo x y z] [--hi x y z] [--cells nx ny nz] [--start T0] "
-               "[--end T] [--dt DT] [--write-interval W] [--flow ux uy uz] [--shear S] [--ramp T] [--fail-step N]\n",
+               "[--end T] [--dt DT] [--write-interval W] [--flow ux uy uz] [--shear S] [--ramp T] [--fail-step N]\n"
+               "       [--outlet x-|x+|y-|y+|z-|z+] [--state-dir DIR]\n",
                why);
   std::exit(2);
 }
@@ -71,6 +74,14 @@ Options parse(int argc, char** argv) {
     else if (a == "--shear") o.shear = num(i);
     else if (a == "--ramp") o.ramp = num(i);
     else if (a == "--fail-step") o.fail_step = static_cast<long>(num(i));
+    else if (a == "--outlet") {
+      if (++i >= argc) usage("missing value after --outlet");
+      const std::string side = argv[i];
+      if (side.size() != 2 || side[0] < 'x' || side[0] > 'z' || (side[1] != '-' && side[1] != '+'))
+        usage(("--outlet: expected x-, x+, y-, y+, z- or z+, got " + side).c_str());
+      o.outlet_axis = side[0] - 'x';
+      o.outlet_side = side[1] == '+' ? 1 : 0;
+    }
     else if (a == "--state-dir") {
       if (++i >= argc) usage("missing value after --state-dir");
       o.state_dir = argv[i];
@@ -114,6 +125,33 @@ Mesh make_mesh(const Options& o, int rank, int ranks) {
         m.volume.push_back(h[0] * h[1] * h[2]);
       }
   return m;
+}
+
+// The patch table and this rank's faces of the outlet (face_stride doubles each).
+void send_boundary(cpl::FluidEndpoint& endpoint, const Options& o, const Mesh& m) {
+  std::vector<cpl::PatchRecord> table(1);
+  std::snprintf(table[0].name, sizeof table[0].name, "walls");
+  std::vector<double> faces;
+  if (o.outlet_axis >= 0) {
+    table.emplace_back();
+    std::snprintf(table[1].name, sizeof table[1].name, "outlet");
+    table[1].kind = cpl::PatchKind::open;
+    const int a = o.outlet_axis;
+    const double plane = o.outlet_side ? o.hi[a] : o.lo[a];
+    for (std::size_t i = 0; i < m.volume.size(); ++i) {
+      const double* lo = &m.bb_min[3 * i];
+      const double* hi = &m.bb_max[3 * i];
+      if (std::fabs((o.outlet_side ? hi[a] : lo[a]) - plane) > 1e-12 * std::max(1.0, std::fabs(plane))) continue;
+      double c[3], n[3] = {0, 0, 0}, r2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        c[k] = k == a ? plane : 0.5 * (lo[k] + hi[k]);
+        if (k != a) r2 += 0.25 * (hi[k] - lo[k]) * (hi[k] - lo[k]);
+      }
+      n[a] = o.outlet_side ? 1.0 : -1.0;
+      faces.insert(faces.end(), {1.0, c[0], c[1], c[2], n[0], n[1], n[2], std::sqrt(r2)});
+    }
+  }
+  endpoint.send_boundary(table, faces);
 }
 
 // The fields a restart needs, per rank and write time (binary, this machine's doubles).
@@ -162,6 +200,7 @@ int main(int argc, char** argv) {
 
   const Mesh mesh = make_mesh(o, rank, ranks);
   const cpl::LocalCells cells = mesh.view();
+  send_boundary(endpoint, o, mesh);
   const std::size_t n = cells.n;
   cpl::SolidCellFields solid;
   solid.alpha.assign(n, 0.0);
@@ -216,7 +255,9 @@ int main(int argc, char** argv) {
       // OpenFOAM names a time directory by the time rounded to its precision: so does the dummy.
       if (h.write_time && !o.state_dir.empty()) write_state(state_path(o, rank, std::stod(std::to_string(t))), solid, c);
     }
-    if (t >= o.end - 0.5 * o.dt) {
+    // The end: the case's end time, or the step after the engine asked for it (written, as OpenFOAM's writeNow).
+    if (t >= o.end - 0.5 * o.dt || endpoint.stop_requested()) {
+      if (endpoint.stop_requested()) h.write_time = 1;
       endpoint.stop(h, cells);
       break;
     }

@@ -84,6 +84,7 @@ std::string type_name(const Entry& e) {
     case ValueType::Number: return "number";
     case ValueType::String: return e.choices.empty() ? "string" : "choice";
     case ValueType::Vector3: return "vector [x, y, z]";
+    case ValueType::StringList: return "list of names";
     case ValueType::Map: return "map";
     case ValueType::MapList: return "list of maps";
     case ValueType::Shape: return "shape";

@@ -40,6 +40,14 @@ ConfigError::ConfigError(std::string file_, int line_, int column_, std::string 
       message(std::move(message_)),
       allowed(std::move(allowed_)) {}
 
+std::string to_string(StopWhen w) {
+  switch (w) {
+    case StopWhen::EndTime: return "end_time";
+    case StopWhen::BodiesLeft: return "bodies_left";
+  }
+  return "?";
+}
+
 std::string to_string(ProgressMode m) {
   switch (m) {
     case ProgressMode::Auto: return "auto";
@@ -176,6 +184,9 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
   const std::string progress = run["progress"].as<std::string>();
   c.run.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
+  c.run.stop_when = from_name(run["stop_when"].as<std::string>(), {StopWhen::EndTime, StopWhen::BodiesLeft});
+  if (run["exit_patches"])
+    for (const auto& p : run["exit_patches"]) c.run.exit_patches.push_back(p.as<std::string>());
 
   c.fluid.rho = r["fluid"]["rho"].as<double>();
   c.particles.spacing = r["particles"]["spacing"].as<double>();
@@ -345,6 +356,8 @@ std::string resolved_yaml(const RunConfig& c) {
   if (c.run.checkpoint_interval) emit_num(e, "checkpoint_interval", *c.run.checkpoint_interval);
   e << YAML::Key << "checkpoint_keep" << YAML::Value << c.run.checkpoint_keep;
   e << YAML::Key << "progress" << YAML::Value << to_string(c.run.progress);
+  e << YAML::Key << "stop_when" << YAML::Value << to_string(c.run.stop_when);
+  if (!c.run.exit_patches.empty()) e << YAML::Key << "exit_patches" << YAML::Value << YAML::Flow << c.run.exit_patches;
   e << YAML::EndMap;
 
   e << YAML::Key << "coupling" << YAML::Value << YAML::BeginMap;

@@ -72,6 +72,8 @@ std::vector<Entry> declare() {
   add(key("run", "output_interval", VT::Number).optional("the OpenFOAM case's write interval (filled in by the engine)").gt(0).in("s").doc_("Simulated time between particle outputs."));
   add(key("run", "checkpoint_interval", VT::Number).optional("every OpenFOAM write time").ge(0).in("s").doc_("Simulated time between engine checkpoints (HDF5, <output_dir>/checkpoints/), taken at the first OpenFOAM write time at or after each interval so that the fluid's fields and the engine's state are of the same instant; 0: none. Restart with `tfsi run --restart` (docs/checkpoint.md)."));
   add(key("run", "checkpoint_keep", VT::Integer).def("2").ge(1).le(1000000).doc_("Number of most recent checkpoints kept; older ones are deleted."));
+  add(key("run", "stop_when", VT::String).def("end_time").one_of({"end_time", "bodies_left"}).doc_("When the run ends: at the OpenFOAM case's endTime, or (bodies_left) as soon as every deformable body has left the fluid domain through an exit patch (the embolized clot has gone through the outlet); either way the job exits 0 with the exits in the summary."));
+  add(key("run", "exit_patches", VT::StringList).optional("every open boundary patch of the fluid mesh (not a wall, not a constraint such as empty or symmetry)").matches(kNamePattern).doc_("Boundary patches through which particles may leave the fluid domain: such a particle is taken out of the coupling and recorded (time, place, patch), the run goes on. A particle that leaves in any other way (through a wall) ends the run with an error naming it."));
   add(key("run", "progress", VT::String).def("auto").one_of({"auto", "tty", "plain", "off"}).doc_("Progress display: auto (tty when stdout is a terminal, else plain), tty (live line), plain (log lines), off."));
 
   add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));
@@ -317,6 +319,20 @@ YAML::Node validate_value(const Entry& e, const YAML::Node& v, const std::string
         fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
       }
       return YAML::Node(s);
+    }
+    case VT::StringList: {
+      if (!v.IsSequence()) fail_at(v, path, "expected a list of names, got " + node_kind(v));
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const std::string item = path + "[" + std::to_string(i) + "]";
+        if (!v[i].IsScalar()) fail_at(v[i], item, "expected a name, got " + node_kind(v[i]));
+        if (!e.pattern.empty() && !std::regex_match(v[i].Scalar(), std::regex(e.pattern))) {
+          fail_at(v[i], item, "invalid name '" + v[i].Scalar() + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+        }
+        out.push_back(v[i].Scalar());
+      }
+      out.SetStyle(YAML::EmitterStyle::Flow);
+      return out;
     }
     case VT::Vector3: {
       if (!v.IsSequence() || v.size() != 3) {

@@ -13,7 +13,7 @@
 
 namespace tfsi::config::detail {
 
-enum class ValueType { Integer, Number, String, Vector3, Map, MapList, Shape, ShapeList };
+enum class ValueType { Integer, Number, String, StringList, Vector3, Map, MapList, Shape, ShapeList };
 enum class Presence { Required, Default, Optional };
 
 struct Range {

@@ -17,6 +17,16 @@ FluidEndpoint::FluidEndpoint(MPI_Comm app, MPI_Comm inter, const FluidHello& hel
               3);
 }
 
+void FluidEndpoint::send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces) {
+  const std::int64_t count = static_cast<std::int64_t>(patches.size());
+  send_to_remote_leader(inter_, app_, &count, sizeof count, tag_patches, timeout(), "the engine (patch count)");
+  if (count > 0)
+    send_to_remote_leader(inter_, app_, patches.data(), static_cast<int>(count * sizeof(PatchRecord)), tag_patches,
+                          timeout(), "the engine (patch table)");
+  const std::vector<std::vector<double>> sends(engine_ranks(), open_faces);
+  send_all_sized(inter_, sends, tag_faces, timeout(), "the engine (boundary faces)");
+}
+
 void FluidEndpoint::regroup(const LocalCells& cells) {
   // Engine -> fluid: every engine rank's active boxes (count, then min and max of each).
   std::vector<std::vector<double>> boxes;
@@ -86,6 +96,7 @@ bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& ce
   for (int e = 0; e < n_engine; ++e) {
     const StepHeader r = StepHeader::unpack(recvs[e].data());
     if (r.regroup > 0) regroup_next_ = true;
+    if (r.stop_request > 0) stop_requested_ = true;
     sums.add(cell_lists_[e].data(), cell_lists_[e].size(), recvs[e].data() + header_size);
   }
   out.alpha.resize(cells.n);

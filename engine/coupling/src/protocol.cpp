@@ -10,7 +10,7 @@ namespace tfsi::coupling {
 
 std::array<double, header_size> StepHeader::pack() const {
   return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells,
-          fluid_force[0], fluid_force[1], fluid_force[2], fluid_power, write_time};
+          fluid_force[0], fluid_force[1], fluid_force[2], fluid_power, write_time, stop_request};
 }
 
 StepHeader StepHeader::unpack(const double* p) {
@@ -26,6 +26,7 @@ StepHeader StepHeader::unpack(const double* p) {
   for (int k = 0; k < 3; ++k) h.fluid_force[k] = p[8 + k];
   h.fluid_power = p[11];
   h.write_time = p[12];
+  h.stop_request = p[13];
   return h;
 }
 

@@ -318,6 +318,31 @@ void ParticleWriter::write(double time, std::int64_t step, const ParticleView& v
   agree(m.comm, err);
 }
 
+void ParticleWriter::write_table(const std::string& name, const TableView& v) {
+  Impl& m = *impl_;
+  if (m.closed) throw OutputError("particle output: write_table() after close() on " + m.path);
+  std::string err;
+  if (v.count > 0 && !v.id) err = "table " + name + ": null id with count " + std::to_string(v.count);
+  for (const auto& c : v.columns)
+    if (v.count > 0 && !c.data) err = "table " + name + ": column " + c.name + " has a null pointer";
+  agree(m.comm, err);
+  if (m.file < 0) m.create_file();
+  const std::int64_t n_local = static_cast<std::int64_t>(v.count);
+  std::int64_t offset = 0, n_global = 0;
+  MPI_Exscan(&n_local, &offset, 1, MPI_INT64_T, MPI_SUM, m.comm);
+  if (m.rank == 0) offset = 0;
+  MPI_Allreduce(&n_local, &n_global, 1, MPI_INT64_T, MPI_SUM, m.comm);
+  const std::string gname = "/" + name;
+  if (H5Lexists(m.file, gname.c_str(), H5P_DEFAULT) > 0) H5Ldelete(m.file, gname.c_str(), H5P_DEFAULT);
+  {
+    const detail::H5Id group(H5Gcreate2(m.file, gname.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!group.ok()) throw OutputError("particle output: cannot create group " + gname + " in " + m.path);
+    m.write_field(group, {"id", 1, true}, n_global, offset, v.count, v.id);
+    for (const auto& c : v.columns) m.write_field(group, {c.name, c.components, false}, n_global, offset, v.count, c.data);
+  }
+  if (H5Fflush(m.file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + m.path + " failed");
+}
+
 double ParticleWriter::last_output_time() const {
   return impl_->outputs.empty() ? -std::numeric_limits<double>::infinity() : impl_->outputs.back().time;
 }

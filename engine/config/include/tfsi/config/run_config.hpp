@@ -30,6 +30,8 @@ class ConfigError : public std::runtime_error {
 };
 
 enum class ProgressMode { Auto, Tty, Plain, Off };
+// run.stop_when: at the case's end time, or once every deformable body has left the fluid domain.
+enum class StopWhen { EndTime, BodiesLeft };
 enum class SharpeningType { Power, Tanh, None };
 enum class BodyKind { Static, Prescribed, Deformable };
 enum class MaterialLaw { Ogden, NeoHookean, StVenantKirchhoff };
@@ -112,6 +114,8 @@ struct RunSection {
   ProgressMode progress = ProgressMode::Auto;
   std::optional<double> checkpoint_interval;  // s; unset: every OpenFOAM write time; 0: no checkpoints
   int checkpoint_keep = 2;
+  StopWhen stop_when = StopWhen::EndTime;
+  std::vector<std::string> exit_patches;  // empty: every open patch of the fluid mesh
 };
 
 // coupling.internal_fluid: the inertia of the fluid inside a body, rho_f (v^n - v^(n-1)) / dt per unit volume,
@@ -206,6 +210,7 @@ std::string resolved_yaml(const RunConfig& config);
 std::string config_reference_markdown();
 
 std::string to_string(ProgressMode m);
+std::string to_string(StopWhen s);
 std::string to_string(SharpeningType t);
 std::string to_string(BodyKind k);
 std::string to_string(MaterialLaw l);

@@ -42,6 +42,11 @@ class FluidEndpoint {
   double timeout() const { return engine_.timeout_s; }
   bool reaction_force() const { return engine_.solid_force == SolidForce::reaction; }
 
+  // Start-up, after the hellos: the table of this mesh's boundary patches (the same on every fluid rank; the
+  // leader sends it) and this rank's faces of the open ones, face_stride doubles each, the patch as its index
+  // in the table.
+  void send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces);
+
   // The regroup phase: receives every engine rank's active boxes, sends back the geometry of the local
   // cells whose bounding box overlaps any of that rank's boxes. Called once at start-up; later ones happen
   // inside exchange() and stop() when the engine asked for them.
@@ -52,6 +57,9 @@ class FluidEndpoint {
   // `out` (sized to the local cells). Returns false when nothing new arrived: a static scene is answered only
   // once, after which u goes to the engine for its diagnostics while the fluid goes on.
   bool exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out);
+
+  // The engine asked to end the run after the next step (run.stop_when: bodies_left).
+  bool stop_requested() const { return stop_requested_; }
 
   // The end of the run: the stop message and the engine's acknowledgement (answering a regroup first).
   void stop(StepHeader h, const LocalCells& cells);
@@ -64,6 +72,7 @@ class FluidEndpoint {
   std::vector<std::vector<long>> cell_lists_;  // per engine rank: the local cells it asked for
   bool regroup_next_ = false;
   bool have_solid_ = false;
+  bool stop_requested_ = false;
   std::vector<std::vector<double>> pending_sends_;  // static scene: the last velocity message, in flight
   std::vector<MPI_Request> pending_requests_;
 };

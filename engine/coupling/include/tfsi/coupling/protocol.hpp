@@ -5,8 +5,9 @@
 // exactly one message to, and receives exactly one message from, every rank of the other side (non-blocking,
 // polled with a timeout), so no rank can be served twice in a phase and no phase can deadlock.
 //
-//   start-up   hello (fluid leader -> engine leader), engine hello (engine leader -> fluid leader),
-//              then a regroup phase;
+//   start-up   hello (fluid leader -> engine leader), engine hello (engine leader -> fluid leader), the
+//              boundary (fluid leader -> engine leader: the table of boundary patches; every fluid rank -> every
+//              engine rank: the faces of its open patches), then a regroup phase;
 //   regroup    engine ranks -> all fluid ranks: their active boxes (one per body they hold); fluid ranks ->
 //              engine ranks: the geometry (centre, volume, bounding box) of the cells overlapping any of
 //              that engine rank's boxes;
@@ -17,6 +18,8 @@
 //              ranks and divides by the largest denominator (a rank whose cells do not surround cell i
 //              sees fewer pMesh voxels there, never more);
 //              With EngineHello::static_solid the engine answers only the first step (the fields never change).
+//              An answer with StepHeader::stop_request asks the fluid to end the run after its next step
+//              (run.stop_when: bodies_left).
 //   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
 //
 // A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
@@ -40,7 +43,8 @@ constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
 constexpr int velocity_stride = 3;   // u_f(3)
 constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
-constexpr int header_size = 13;      // doubles at the head of every step message
+constexpr int header_size = 14;      // doubles at the head of every step message
+constexpr int face_stride = 8;       // boundary face: patch index, centre(3), unit outward normal(3), radius
 
 enum class Command : int { step = 1, stop = 2 };
 
@@ -49,6 +53,16 @@ enum class Sharpening : std::int32_t { none = 0, power = 1, tanh = 2 };
 // coupling.solid_force: what the fluid sends for the engine's force (32): slip = the cell velocity u,
 // reaction = the velocity u_r whose (32) is minus the direct forcing (cell_fields.hpp, reaction_velocity).
 enum class SolidForce : std::int32_t { slip = 0, reaction = 1 };
+// A boundary patch of the fluid mesh: a wall, or an opening (inlet, outlet: any patch that is neither a wall nor
+// a constraint such as empty, symmetry, wedge, cyclic or processor).
+enum class PatchKind : std::int32_t { wall = 0, open = 1 };
+
+// One row of the patch table (fluid leader -> engine leader at start-up).
+struct PatchRecord {
+  char name[128] = {};
+  PatchKind kind = PatchKind::wall;
+  std::int32_t reserved = 0;
+};
 
 // Fluid leader -> engine leader at start-up (fixed-size, sent as bytes).
 struct FluidHello {
@@ -100,6 +114,8 @@ struct StepHeader {
   // fluid -> engine: 1 when OpenFOAM has just written this time (its fields on disk), so the engine's
   // checkpoint of the same instant makes a restart point of the coupled job.
   double write_time = 0;
+  // engine -> fluid: 1 = end the run after the next step (every deformable body has left the domain).
+  double stop_request = 0;
   std::array<double, header_size> pack() const;
   static StepHeader unpack(const double* p);
 };
@@ -139,6 +155,6 @@ void recv_from_remote_leader(MPI_Comm inter, MPI_Comm app, void* data, int bytes
 
 // Message tags.
 enum Tag : int { tag_hello = 101, tag_engine_hello = 102, tag_boxes = 103, tag_geometry = 104,
-                 tag_velocity = 105, tag_solid = 106 };
+                 tag_velocity = 105, tag_solid = 106, tag_patches = 107, tag_faces = 108 };
 
 }  // namespace tfsi::coupling

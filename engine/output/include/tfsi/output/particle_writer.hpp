@@ -11,6 +11,8 @@
 //     displacement  double  [n, 3]
 //     damage        double  [n]
 //     <extra>       double  [n] or [n, 3] or [n, 9]
+//   /<table>/                optional tables written by write_table (e.g. /exits: the particles that left the
+//                            fluid domain), columns id int64 [m] and double [m] or [m, k]
 // n is the global particle count of that output; rank r's particles follow those of ranks < r.
 
 #include <mpi.h>
@@ -47,6 +49,14 @@ struct ParticleView {
   std::vector<FieldView> extra;            // same names, order and components on every rank
 };
 
+// Rows of a table beyond the outputs (the particles that left the fluid domain, say), this rank's part: an id per
+// row and columns of `components` doubles per row.
+struct TableView {
+  std::size_t count = 0;
+  const std::int64_t* id = nullptr;
+  std::vector<FieldView> columns;
+};
+
 class ParticleWriter {
  public:
   // Stores the communicator (duplicated) and the path only: nothing is created on disk until the
@@ -63,6 +73,10 @@ class ParticleWriter {
   // On return the file is flushed and the XDMF sidecar rewritten (rank 0, atomically), so a crash
   // after this call leaves every output written so far readable.
   void write(double time, std::int64_t step, const ParticleView& local);
+
+  // Writes the table /<name>/ (id, then the columns; rank r's rows after those of ranks < r), replacing the one
+  // of an earlier call. Collective, same column layout on every rank; flushed on return.
+  void write_table(const std::string& name, const TableView& local);
 
   // Restart: continue the existing file instead of truncating it. Keeps the outputs whose time is at most
   // keep_until (relative tolerance 1e-9), unlinks the later ones (written after the checkpoint by the
