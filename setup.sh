@@ -118,7 +118,6 @@ case "$action" in
   demo)
     say "running the main job (a coarse clot embolization, benchmarks/tobin/tobin.py --demo) into $repo/demo-run"
     /usr/bin/python3 "$repo/benchmarks/tobin/tobin.py" --demo --out "$repo/demo-run"
-    /usr/bin/python3 "$repo/engine/launcher/tfsi_post.py" "$repo/demo-run"
     ;;
   test)
     say "running the test suite (ctest)"

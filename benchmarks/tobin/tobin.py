@@ -463,6 +463,45 @@ def plot(rows, prefix):
     print("plots: " + ", ".join(names))
 
 
+def demo_report(r, run_dir):
+    """The main job's result as a user reads it: the side view (four instants and an animation, by tfsi post) and
+    one paragraph: lift-off, detachment, exit."""
+    import subprocess
+    summary = json.load(open(os.path.join(run_dir, "output", "demo_summary.json")))
+    body = summary["exits"]["bodies"][0]
+    instants = [0.0]
+    lift = ""
+    if len(r["x_lift"]) and np.isfinite(r["t_lift"]).any():
+        i = int(np.nanargmin(r["t_lift"]))
+        where = ("leading edge" if r["x_lift"][i] < L_CLOT / 3 else
+                 "trailing edge" if r["x_lift"][i] > 2 * L_CLOT / 3 else "middle")
+        lift = f"lifted at its {where} at {r['t_lift'][i]:.3g} s, "
+        instants.append(float(r["t_lift"][i]))
+    if r["t_detach"] > 0:
+        instants.append(r["t_detach"])
+    if body["first_exit_time"] is not None:
+        instants.append(body["first_exit_time"])
+    post = os.path.join(fc.REPO, "engine", "launcher", "tfsi_post.py")
+    p = subprocess.run(["/usr/bin/python3", post, run_dir, "--wall", str(-R), "--wall", str(R), "--span", str(X0), str(X1),
+                        "--times", *map(str, instants)], capture_output=True, text=True)
+    sys.stdout.write(p.stdout)
+    if p.returncode != 0:
+        sys.stderr.write(p.stderr)
+        sys.exit(f"demo: tfsi post failed ({p.returncode})")
+    detach = f"detached (d_G >= 0.9) at {r['t_detach']:.3g} s, " if r["t_detach"] > 0 else "stayed attached, "
+    frags = [f for f in summary["fragments"] if f["left"]]
+    if body["left_at"] is not None:
+        gone = (f"left through the outlet from {body['first_exit_time']:.3g} s to {body['left_at']:.3g} s as "
+                f"{len(frags)} fragment{'s' if len(frags) != 1 else ''} of "
+                f"{', '.join(str(f['particles']) for f in frags)} particles")
+    else:
+        gone = f"{body['left']} of {body['free_particles']} particles left through the outlet by {summary['end_time']:.3g} s"
+    out = os.path.join(run_dir, "output")
+    print(f"\ndemo: the clot {lift}{detach}{gone}.\n"
+          f"demo: outputs: {out}/demo_side.png and demo_side.gif (side view), {run_dir}/demo_dG.png (d_G(t)), "
+          f"{out}/demo.xdmf (ParaView), {out}/demo_summary.json (with the exits), log {run_dir}/log.tfsi")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ka", type=float, nargs="+", default=[60e3], help="adhesive constants k_a [Pa]")
@@ -554,6 +593,8 @@ def main():
                   f"(leading edge x = 0, trailing edge x = {L_CLOT * 1e3:.1f} mm)")
     if a.plot:
         plot(rows, a.plot)
+    if a.demo:
+        demo_report(rows[0], a.out)
     if a.json:
         keep = ("name", "ka", "flow", "cells", "particles", "dt", "steps", "t_detach", "q_detach", "dg_final",
                 "wall_s", "cores")

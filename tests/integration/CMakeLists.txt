@@ -78,3 +78,9 @@ foreach(case IN ITEMS "detached;1e3" "attached;200e3")
 endforeach()
 add_subdirectory(sphere)
 add_subdirectory(beam)
+# Paper 3.6, the main job's case: the embolized clot leaves through the outlet; exit 0, the exits recorded, the
+# outputs before the exit unchanged (run.stop_when bodies_left against a run to the end time). About 1 min.
+add_test(NAME integration.tobin.outflow
+         COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/outflow_test.py --tfsi ${CMAKE_BINARY_DIR}/bin/tfsi
+                 --work ${work}/outflow)
+set_tests_properties(integration.tobin.outflow PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

@@ -411,6 +411,9 @@ def scenario_guards(tfsi, work):
         check(p.returncode != 0, f"guard {name}: non-zero status ({p.returncode})")
         check(wall < 60, f"guard {name}: the job ends promptly ({wall:.1f} s)")
         check(reason in log and "FATAL" in log, f"guard {name}: the log names the reason ('{reason}')")
+        if name == "outside":  # the cavity has walls only: no exit patch, so this stays a failure naming the particle
+            check(re.search(r"particle \d+ \(body 'blob'\) at \(", log) is not None
+                  and "not through an exit patch (the mesh has none)" in log, "guard outside: the message names the particle")
         with h5py.File(os.path.join(out, "output", f"{name}.h5"), "r") as f:
             steps = sorted(f["steps"].keys())
             check(len(steps) >= 1 and f["steps"][steps[-1]]["position"].shape[0] > 0,
