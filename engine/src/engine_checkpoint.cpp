@@ -68,6 +68,197 @@ const std::vector<std::int64_t>& integer_dataset(output::Checkpoint& c, const st
   return it->second;
 }
 
+// ---- writing: each record gathered to rank 0 into the checkpoint ------------------------------------
+
+// A reader of one checkpoint: named datasets, failing with the file and the name.
+struct Datasets {
+  output::Checkpoint& c;
+  const std::string& path;
+  const std::vector<double>& real(const char* name) const { return dataset(c, path, name); }
+  const std::vector<std::int64_t>& integer(const char* name) const { return integer_dataset(c, path, name); }
+};
+
+void put_pd(output::Checkpoint& c, const EngineState& st, MPI_Comm app, int rank) {
+  const pd_mpi::DistributedModel* pd = st.scene.pd();
+  if (!pd) return;
+  const GlobalState g = pd->gather_state(0);
+  std::vector<double> detach_local;  // (global id, detach time) of the owned particles
+  for (std::size_t i = 0; i < pd->local().size(); ++i)
+    if (pd->owned()[i])
+      detach_local.insert(detach_local.end(), {static_cast<double>(pd->global_ids()[i]), st.detachment.particle_time[i]});
+  const std::vector<double> detach_all = pd_mpi::gather_concat(app, detach_local, 0);
+  if (rank != 0) return;
+  c.real["pd_time"] = {g.time};
+  for (const auto& [name, field] : pd_real_datasets) c.real[name] = g.*field;
+  for (const auto& [name, field] : pd_integer_datasets) c.integer[name] = g.*field;
+  std::vector<double> det(pd->num_global(), -1.0);
+  for (std::size_t k = 0; k + 1 < detach_all.size(); k += 2) det[static_cast<std::size_t>(detach_all[k])] = detach_all[k + 1];
+  c.real["pd_detach_time"] = det;
+}
+
+// Named per-rank arrays, gathered in rank order (ids and flags as doubles on the way, integers in the file).
+struct Gathered {
+  MPI_Comm app;
+  output::Checkpoint& c;
+  void real(const char* name, const std::vector<double>& mine) { c.real[name] = pd_mpi::gather_concat(app, mine, 0); }
+  void integer(const char* name, const std::vector<double>& mine) {
+    c.integer[name] = as_integers(pd_mpi::gather_concat(app, mine, 0));
+  }
+};
+
+void put_rigid_and_reaction(Gathered& g, const EngineState& st) {
+  const RigidCloud& rigid = st.scene.rigid();
+  std::vector<double> ids;
+  append(ids, rigid.id.data(), rigid.size());
+  g.integer("rigid_id", ids);
+  g.real("rigid_x", rigid.x);
+  g.real("rigid_v", rigid.v);
+  const SolidView& s = st.scene.solid();
+  std::vector<double> id, v, d;
+  for (std::size_t k = 0; k < st.reaction.size(); ++k) {
+    if (!st.reaction.seen()[k]) continue;
+    id.push_back(static_cast<double>(s.id[k]));
+    append(v, &st.reaction.v_prev()[3 * k], 3);
+    append(d, &st.reaction.relaxed()[3 * k], 3);
+  }
+  g.integer("reaction_id", id);
+  g.real("reaction_v_prev", v);
+  g.real("reaction_relaxed", d);
+}
+
+void put_boxes_and_exits(Gathered& g, const EngineState& st) {
+  std::vector<double> count{static_cast<double>(st.announced_boxes.size())}, valid, bmin, bmax;
+  for (const Box& b : st.announced_boxes) {
+    valid.push_back(b.valid ? 1.0 : 0.0);
+    append(bmin, b.min, 3);
+    append(bmax, b.max, 3);
+  }
+  g.integer("boxes_per_rank", count);
+  g.integer("boxes_valid", valid);
+  g.real("boxes_min", bmin);
+  g.real("boxes_max", bmax);
+  std::vector<double> id, body, time, x, v, patch, volume;
+  for (const ExitRecord& e : st.exits) {
+    id.push_back(static_cast<double>(e.id));
+    body.push_back(e.body);
+    time.push_back(e.time);
+    append(x, e.x, 3);
+    append(v, e.v, 3);
+    patch.push_back(e.patch);
+    volume.push_back(e.volume);
+  }
+  g.integer("exit_id", id);
+  g.integer("exit_body", body);
+  g.real("exit_time", time);
+  g.real("exit_position", x);
+  g.real("exit_velocity", v);
+  g.integer("exit_patch", patch);
+  g.real("exit_volume", volume);
+}
+
+// ---- reading: each record back into the live state ----------------------------------------------------
+
+void take_pd(const Datasets& d, const EngineState& st) {
+  pd_mpi::DistributedModel* pd = st.scene.pd();
+  if (!pd) return;
+  GlobalState g;
+  g.time = d.real("pd_time").at(0);
+  for (const auto& [name, field] : pd_real_datasets) g.*field = d.real(name);
+  for (const auto& [name, field] : pd_integer_datasets) g.*field = d.integer(name);
+  pd->restore_state(g);
+  const auto& det = d.real("pd_detach_time");
+  for (std::size_t i = 0; i < pd->local().size(); ++i)
+    st.detachment.particle_time[i] = det.at(static_cast<std::size_t>(pd->global_ids()[i]));
+}
+
+void take_rigid(const Datasets& d, const EngineState& st) {
+  RigidCloud& rigid = st.scene.rigid();
+  std::unordered_map<std::int64_t, std::size_t> at;
+  for (std::size_t p = 0; p < rigid.size(); ++p) at[rigid.id[p]] = p;
+  const auto& id = d.integer("rigid_id");
+  const auto& x = d.real("rigid_x");
+  const auto& v = d.real("rigid_v");
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    const auto it = at.find(id[k]);
+    if (it == at.end()) continue;
+    for (int a = 0; a < 3; ++a) {
+      rigid.x[3 * it->second + a] = x.at(3 * k + a);
+      rigid.v[3 * it->second + a] = v.at(3 * k + a);
+    }
+  }
+}
+
+// This rank's exit records, whose particles leave the coupling again.
+void take_exits(const Datasets& d, const EngineState& st) {
+  st.exits.clear();
+  const pd_mpi::DistributedModel* pd = st.scene.pd();
+  if (!pd) return;
+  std::unordered_map<std::int64_t, std::size_t> local_of;  // output id -> local PD index (owned)
+  for (std::size_t i = 0; i < pd->local().size(); ++i)
+    if (pd->owned()[i]) local_of[st.scene.pd_output_id()[static_cast<std::size_t>(pd->global_ids()[i])]] = i;
+  const auto& id = d.integer("exit_id");
+  const auto& body = d.integer("exit_body");
+  const auto& time = d.real("exit_time");
+  const auto& x = d.real("exit_position");
+  const auto& v = d.real("exit_velocity");
+  const auto& patch = d.integer("exit_patch");
+  const auto& volume = d.real("exit_volume");
+  std::vector<std::size_t> gone;
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    const auto it = local_of.find(id[k]);
+    if (it == local_of.end()) continue;
+    ExitRecord e;
+    e.id = id[k];
+    e.body = static_cast<int>(body.at(k));
+    e.time = time.at(k);
+    for (int a = 0; a < 3; ++a) {
+      e.x[a] = x.at(3 * k + a);
+      e.v[a] = v.at(3 * k + a);
+    }
+    e.patch = static_cast<int>(patch.at(k));
+    e.volume = volume.at(k);
+    st.exits.push_back(e);
+    gone.push_back(it->second);
+  }
+  st.scene.retire_local(gone);
+}
+
+void take_reaction(const Datasets& d, const EngineState& st) {
+  st.reaction.resize(st.scene.solid().size());
+  std::unordered_map<std::int64_t, std::size_t> at;
+  const SolidView& s = st.scene.solid();
+  for (std::size_t p = 0; p < s.size(); ++p) at[s.id[p]] = p;
+  const auto& id = d.integer("reaction_id");
+  const auto& v = d.real("reaction_v_prev");
+  const auto& r = d.real("reaction_relaxed");
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    const auto it = at.find(id[k]);
+    if (it != at.end()) st.reaction.restore(it->second, &v.at(3 * k), &r.at(3 * k));
+  }
+}
+
+// The active boxes this rank announced (same number of engine ranks only; otherwise they are rebuilt around the
+// particles, which exchanges the same cells near the bodies).
+std::vector<Box> take_boxes(const Datasets& d, int rank) {
+  const auto& per_rank = d.integer("boxes_per_rank");
+  const auto& valid = d.integer("boxes_valid");
+  const auto& bmin = d.real("boxes_min");
+  const auto& bmax = d.real("boxes_max");
+  std::size_t first = 0;
+  for (int r = 0; r < rank; ++r) first += static_cast<std::size_t>(per_rank.at(r));
+  std::vector<Box> boxes;
+  for (std::size_t b = first; b < first + static_cast<std::size_t>(per_rank.at(rank)); ++b) {
+    Box bx;
+    bx.valid = valid.at(b) > 0;
+    for (int a = 0; a < 3; ++a) {
+      bx.min[a] = bmin.at(3 * b + a);
+      bx.max[a] = bmax.at(3 * b + a);
+    }
+    boxes.push_back(bx);
+  }
+  return boxes;
+}
+
 }  // namespace
 
 EngineCheckpoints::EngineCheckpoints(MPI_Comm app, std::string dir, std::string run, int keep)
@@ -81,81 +272,15 @@ void EngineCheckpoints::write(double t, long step, const EngineState& st) const 
   c.time = t;
   c.step = step;
   c.run = run_;
-  const Scene& scene = st.scene;
-  if (const pd_mpi::DistributedModel* pd = scene.pd()) {
-    const GlobalState g = pd->gather_state(0);
-    std::vector<double> detach_local;  // (global id, detach time) of the owned particles
-    for (std::size_t i = 0; i < pd->local().size(); ++i)
-      if (pd->owned()[i])
-        detach_local.insert(detach_local.end(),
-                            {static_cast<double>(pd->global_ids()[i]), st.detachment.particle_time[i]});
-    const std::vector<double> detach_all = pd_mpi::gather_concat(app_, detach_local, 0);
-    if (rank_ == 0) {
-      c.real["pd_time"] = {g.time};
-      for (const auto& [name, field] : pd_real_datasets) c.real[name] = g.*field;
-      for (const auto& [name, field] : pd_integer_datasets) c.integer[name] = g.*field;
-      std::vector<double> det(pd->num_global(), -1.0);
-      for (std::size_t k = 0; k + 1 < detach_all.size(); k += 2)
-        det[static_cast<std::size_t>(detach_all[k])] = detach_all[k + 1];
-      c.real["pd_detach_time"] = det;
-    }
-  }
-  const RigidCloud& rigid = scene.rigid();
-  std::vector<double> rigid_id;
-  append(rigid_id, rigid.id.data(), rigid.size());
-  const SolidView& s = scene.solid();
-  std::vector<double> reaction_id, reaction_v, reaction_d;
-  for (std::size_t k = 0; k < st.reaction.size(); ++k) {
-    if (!st.reaction.seen()[k]) continue;
-    reaction_id.push_back(static_cast<double>(s.id[k]));
-    append(reaction_v, &st.reaction.v_prev()[3 * k], 3);
-    append(reaction_d, &st.reaction.relaxed()[3 * k], 3);
-  }
-  std::vector<double> box_count{static_cast<double>(st.announced_boxes.size())}, box_valid, box_min, box_max;
-  for (const Box& b : st.announced_boxes) {
-    box_valid.push_back(b.valid ? 1.0 : 0.0);
-    append(box_min, b.min, 3);
-    append(box_max, b.max, 3);
-  }
-  const auto gather = [&](const std::vector<double>& v) { return pd_mpi::gather_concat(app_, v, 0); };
-  const std::vector<double> g_rigid_id = gather(rigid_id), g_rigid_x = gather(rigid.x), g_rigid_v = gather(rigid.v);
-  const std::vector<double> g_reaction_id = gather(reaction_id), g_reaction_v = gather(reaction_v),
-                            g_reaction_d = gather(reaction_d);
-  const std::vector<double> g_box_count = gather(box_count), g_box_valid = gather(box_valid),
-                            g_box_min = gather(box_min), g_box_max = gather(box_max);
-  const std::vector<ExitRecord> exits = gather_exits(st.exits, app_);
+  put_pd(c, st, app_, rank_);
+  Gathered g{app_, c};
+  put_rigid_and_reaction(g, st);
+  put_boxes_and_exits(g, st);
   if (rank_ != 0) return;
-  std::vector<double> exit_id, exit_body, exit_time, exit_x, exit_v, exit_patch, exit_volume;
-  for (const ExitRecord& e : exits) {
-    exit_id.push_back(static_cast<double>(e.id));
-    exit_body.push_back(e.body);
-    exit_time.push_back(e.time);
-    append(exit_x, e.x, 3);
-    append(exit_v, e.v, 3);
-    exit_patch.push_back(e.patch);
-    exit_volume.push_back(e.volume);
-  }
-  c.integer["exit_id"] = as_integers(exit_id);
-  c.integer["exit_body"] = as_integers(exit_body);
-  c.real["exit_time"] = exit_time;
-  c.real["exit_position"] = exit_x;
-  c.real["exit_velocity"] = exit_v;
-  c.integer["exit_patch"] = as_integers(exit_patch);
-  c.real["exit_volume"] = exit_volume;
-  c.integer["rigid_id"] = as_integers(g_rigid_id);
-  c.real["rigid_x"] = g_rigid_x;
-  c.real["rigid_v"] = g_rigid_v;
-  c.integer["reaction_id"] = as_integers(g_reaction_id);
-  c.real["reaction_v_prev"] = g_reaction_v;
-  c.real["reaction_relaxed"] = g_reaction_d;
-  c.integer["boxes_per_rank"] = as_integers(g_box_count);
-  c.integer["boxes_valid"] = as_integers(g_box_valid);
-  c.real["boxes_min"] = g_box_min;
-  c.real["boxes_max"] = g_box_max;
   c.real["ke_history"] = st.kinetic_energy.history();
   for (const auto& [name, field] : scalar_datasets) c.real[name] = {st.scalars.*field};
-  c.integer["layout"] = {static_cast<std::int64_t>(scene.global_particles()), size_,
-                         static_cast<std::int64_t>(scene.pd() ? scene.pd()->num_global() : 0)};
+  c.integer["layout"] = {static_cast<std::int64_t>(st.scene.global_particles()), size_,
+                         static_cast<std::int64_t>(st.scene.pd() ? st.scene.pd()->num_global() : 0)};
   const std::string path = output::checkpoint_path(dir_, run_, step);
   try {
     output::write_checkpoint(path, c);
@@ -170,7 +295,7 @@ void EngineCheckpoints::write(double t, long step, const EngineState& st) const 
   std::fflush(stdout);
 }
 
-long EngineCheckpoints::restore(double t0, const EngineState& st, std::vector<Box>& restored_boxes) const {
+output::Checkpoint EngineCheckpoints::read(double t0, std::string& path) const {
   const auto all = output::list_checkpoints(dir_, run_);
   const output::CheckpointEntry* hit = nullptr;
   for (const auto& e : all)
@@ -185,18 +310,22 @@ long EngineCheckpoints::restore(double t0, const EngineState& st, std::vector<Bo
                                   "startTime <t>)",
                         2);
   }
-  output::Checkpoint c;
+  path = hit->path;
   try {
-    c = output::read_checkpoint(hit->path);
+    return output::read_checkpoint(path);
   } catch (const std::exception& e) {
     coupling::abort_job(side, std::string("--restart: ") + e.what(), 2);
   }
-  Scene& scene = st.scene;
-  pd_mpi::DistributedModel* pd = scene.pd();
-  const std::int64_t n_pd = pd ? static_cast<std::int64_t>(pd->num_global()) : 0;
+}
+
+long EngineCheckpoints::restore(double t0, const EngineState& st, std::vector<Box>& restored_boxes) const {
+  std::string path;
+  output::Checkpoint c = read(t0, path);
+  const Scene& scene = st.scene;
+  const std::int64_t n_pd = scene.pd() ? static_cast<std::int64_t>(scene.pd()->num_global()) : 0;
   const auto layout = c.integer["layout"];
   if (layout.size() != 3 || layout[0] != static_cast<std::int64_t>(scene.global_particles()) || layout[2] != n_pd)
-    coupling::abort_job(side, "--restart: " + hit->path + " holds another scene (" +
+    coupling::abort_job(side, "--restart: " + path + " holds another scene (" +
                                   (layout.size() == 3 ? std::to_string(layout[0]) + " particles, " +
                                                             std::to_string(layout[2]) + " deformable"
                                                       : std::string("no layout")) +
@@ -204,101 +333,20 @@ long EngineCheckpoints::restore(double t0, const EngineState& st, std::vector<Bo
                                   std::to_string(n_pd) + ")",
                         2);
   try {
-    if (pd) {
-      GlobalState g;
-      g.time = dataset(c, hit->path, "pd_time").at(0);
-      for (const auto& [name, field] : pd_real_datasets) g.*field = c.real[name];
-      for (const auto& [name, field] : pd_integer_datasets) g.*field = c.integer[name];
-      pd->restore_state(g);
-      const auto& det = dataset(c, hit->path, "pd_detach_time");
-      for (std::size_t i = 0; i < pd->local().size(); ++i)
-        st.detachment.particle_time[i] = det.at(static_cast<std::size_t>(pd->global_ids()[i]));
-    }
-    RigidCloud& rigid = scene.rigid();
-    std::unordered_map<std::int64_t, std::size_t> rigid_at;
-    for (std::size_t p = 0; p < rigid.size(); ++p) rigid_at[rigid.id[p]] = p;
-    const auto& rid = integer_dataset(c, hit->path, "rigid_id");
-    const auto& rx = dataset(c, hit->path, "rigid_x");
-    const auto& rv = dataset(c, hit->path, "rigid_v");
-    for (std::size_t k = 0; k < rid.size(); ++k) {
-      const auto it = rigid_at.find(rid[k]);
-      if (it == rigid_at.end()) continue;
-      for (int a = 0; a < 3; ++a) {
-        rigid.x[3 * it->second + a] = rx.at(3 * k + a);
-        rigid.v[3 * it->second + a] = rv.at(3 * k + a);
-      }
-    }
-    scene.refresh();
-    // The particles that had left the domain: this rank's records, and out of the coupling again.
-    st.exits.clear();
-    if (pd) {
-      std::unordered_map<std::int64_t, std::size_t> local_of;  // output id -> local PD index (owned)
-      for (std::size_t i = 0; i < pd->local().size(); ++i)
-        if (pd->owned()[i]) local_of[scene.pd_output_id()[static_cast<std::size_t>(pd->global_ids()[i])]] = i;
-      const auto& eid = integer_dataset(c, hit->path, "exit_id");
-      const auto& ebody = integer_dataset(c, hit->path, "exit_body");
-      const auto& etime = dataset(c, hit->path, "exit_time");
-      const auto& ex = dataset(c, hit->path, "exit_position");
-      const auto& ev = dataset(c, hit->path, "exit_velocity");
-      const auto& epatch = integer_dataset(c, hit->path, "exit_patch");
-      const auto& evol = dataset(c, hit->path, "exit_volume");
-      std::vector<std::size_t> gone;
-      for (std::size_t k = 0; k < eid.size(); ++k) {
-        const auto it = local_of.find(eid[k]);
-        if (it == local_of.end()) continue;
-        ExitRecord e;
-        e.id = eid[k];
-        e.body = static_cast<int>(ebody.at(k));
-        e.time = etime.at(k);
-        for (int a = 0; a < 3; ++a) {
-          e.x[a] = ex.at(3 * k + a);
-          e.v[a] = ev.at(3 * k + a);
-        }
-        e.patch = static_cast<int>(epatch.at(k));
-        e.volume = evol.at(k);
-        st.exits.push_back(e);
-        gone.push_back(it->second);
-      }
-      scene.retire_local(gone);
-      st.reaction.resize(scene.solid().size());
-    }
-    std::unordered_map<std::int64_t, std::size_t> coupled_at;
-    const SolidView& s = scene.solid();
-    for (std::size_t p = 0; p < s.size(); ++p) coupled_at[s.id[p]] = p;
-    const auto& qid = integer_dataset(c, hit->path, "reaction_id");
-    const auto& qv = dataset(c, hit->path, "reaction_v_prev");
-    const auto& qd = dataset(c, hit->path, "reaction_relaxed");
-    for (std::size_t k = 0; k < qid.size(); ++k) {
-      const auto it = coupled_at.find(qid[k]);
-      if (it != coupled_at.end()) st.reaction.restore(it->second, &qv.at(3 * k), &qd.at(3 * k));
-    }
-    for (const auto& [name, field] : scalar_datasets) st.scalars.*field = dataset(c, hit->path, name).at(0);
-    st.kinetic_energy.history() = dataset(c, hit->path, "ke_history");
-    // The active boxes this rank announced (same number of engine ranks only; otherwise they are rebuilt
-    // around the particles, which exchanges the same cells near the bodies).
-    restored_boxes.clear();
-    if (layout[1] == size_) {
-      const auto& per_rank = integer_dataset(c, hit->path, "boxes_per_rank");
-      const auto& valid = integer_dataset(c, hit->path, "boxes_valid");
-      const auto& bmin = dataset(c, hit->path, "boxes_min");
-      const auto& bmax = dataset(c, hit->path, "boxes_max");
-      std::size_t first = 0;
-      for (int r = 0; r < rank_; ++r) first += static_cast<std::size_t>(per_rank.at(r));
-      for (std::size_t b = first; b < first + static_cast<std::size_t>(per_rank.at(rank_)); ++b) {
-        Box bx;
-        bx.valid = valid.at(b) > 0;
-        for (int a = 0; a < 3; ++a) {
-          bx.min[a] = bmin.at(3 * b + a);
-          bx.max[a] = bmax.at(3 * b + a);
-        }
-        restored_boxes.push_back(bx);
-      }
-    }
+    const Datasets d{c, path};
+    take_pd(d, st);
+    take_rigid(d, st);
+    st.scene.refresh();
+    take_exits(d, st);
+    take_reaction(d, st);
+    for (const auto& [name, field] : scalar_datasets) st.scalars.*field = d.real(name).at(0);
+    st.kinetic_energy.history() = d.real("ke_history");
+    restored_boxes = layout[1] == size_ ? take_boxes(d, rank_) : std::vector<Box>{};
   } catch (const std::exception& e) {
-    coupling::abort_job(side, "--restart: " + hit->path + ": " + e.what(), 2);
+    coupling::abort_job(side, "--restart: " + path + ": " + e.what(), 2);
   }
   if (rank_ == 0)
-    std::printf("[tfsi engine] restart from %s: t = %.9g s, step %lld\n", hit->path.c_str(), c.time,
+    std::printf("[tfsi engine] restart from %s: t = %.9g s, step %lld\n", path.c_str(), c.time,
                 static_cast<long long>(c.step));
   return static_cast<long>(c.step);
 }

@@ -9,6 +9,7 @@
 #include "guards.hpp"
 #include "rigid_cloud.hpp"
 #include "scene.hpp"
+#include "tfsi/output/checkpoint.hpp"
 
 #include <mpi.h>
 
@@ -56,6 +57,8 @@ class EngineCheckpoints {
   const std::string& dir() const { return dir_; }
 
  private:
+  // The checkpoint at the fluid's start time t0 and its path; aborts the job (code 2) when there is none.
+  output::Checkpoint read(double t0, std::string& path) const;
   MPI_Comm app_;
   int rank_ = 0, size_ = 1;
   std::string dir_, run_;
