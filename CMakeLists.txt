@@ -31,6 +31,7 @@ if(NOT HDF5_IS_PARALLEL)
   message(FATAL_ERROR "HDF5 found at ${HDF5_INCLUDE_DIRS} is not parallel; install libhdf5-openmpi-dev")
 endif()
 
+add_subdirectory(geometry)
 add_subdirectory(pd)
 add_subdirectory(interp)
 add_subdirectory(engine)

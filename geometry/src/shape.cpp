@@ -1,4 +1,4 @@
-#include "tfsi/pd/shape.hpp"
+#include "tfsi/geometry/shape.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <utility>
 #include <stdexcept>
 
-namespace tfsi::pd {
+namespace tfsi::geometry {
 
 struct Shape::Node {
   enum Kind { Box, Cylinder, Sphere, Union, Intersection, Difference } kind;
@@ -166,4 +166,4 @@ std::vector<double> lattice_points(const Shape& shape, double dp, const Vec3& or
   return out;
 }
 
-}  // namespace tfsi::pd
+}  // namespace tfsi::geometry

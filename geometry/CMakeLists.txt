@@ -1,0 +1,7 @@
+# tfsi_geometry: shapes, the particle lattice and closed surfaces (no MPI, YAML, HDF5 or OpenFOAM inside).
+add_library(tfsi_geometry STATIC
+  src/shape.cpp
+)
+add_library(tfsi::geometry ALIAS tfsi_geometry)
+target_include_directories(tfsi_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tfsi_geometry PRIVATE tfsi_warnings)
