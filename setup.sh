@@ -35,7 +35,7 @@ sudo_if_needed() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 packages=(
   openfoam openfoam-examples libopenmpi-dev openmpi-bin libeigen3-dev libhdf5-openmpi-dev hdf5-tools libyaml-cpp-dev catch2
   cmake g++ make pkg-config dpkg-dev bzip2 xz-utils gmsh
-  python3-h5py python3-matplotlib python3-numpy python3-yaml
+  python3-h5py python3-matplotlib python3-numpy python3-yaml libcgal-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,11 @@
 # tfsi_geometry: shapes, the particle lattice and closed surfaces (no MPI, YAML, HDF5 or OpenFOAM inside).
+# Surfaces use CGAL (libcgal-dev, header-only with GMP/MPFR); it stays private to src/surface.cpp.
+find_package(CGAL REQUIRED)
 add_library(tfsi_geometry STATIC
   src/shape.cpp
+  src/lattice.cpp
+  src/surface.cpp
 )
 add_library(tfsi::geometry ALIAS tfsi_geometry)
 target_include_directories(tfsi_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tfsi_geometry PRIVATE tfsi_warnings)
+target_link_libraries(tfsi_geometry PRIVATE CGAL::CGAL tfsi_warnings)

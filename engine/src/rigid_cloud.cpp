@@ -1,5 +1,7 @@
 #include "rigid_cloud.hpp"
 
+#include "tfsi/geometry/lattice.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -11,22 +13,13 @@ RigidCloud make_rigid_cloud(const std::vector<config::BodySpec>& bodies, double 
   c.spacing = d;
   std::int64_t next_id = 0;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
-    const config::Aabb bb = config::bounding_box(bodies[b].shape);
-    if (bb.empty()) continue;
-    long lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = static_cast<long>(std::floor(bb.min[k] / d - 0.5));
-      hi[k] = static_cast<long>(std::ceil(bb.max[k] / d - 0.5));
+    const std::vector<double> x = geometry::lattice_points(config::to_shape(bodies[b].shape), d, {0.0, 0.0, 0.0},
+                                                           geometry::LatticeOrder::Lexicographic);
+    for (std::size_t p = 0; p < x.size() / 3; ++p) {
+      c.id.push_back(next_id++);
+      c.body.push_back(static_cast<int>(b));
     }
-    for (long i = lo[0]; i <= hi[0]; ++i)
-      for (long j = lo[1]; j <= hi[1]; ++j)
-        for (long k = lo[2]; k <= hi[2]; ++k) {
-          const config::Vec3 p{(i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d};
-          if (!config::contains(bodies[b].shape, p)) continue;
-          c.id.push_back(next_id++);
-          c.body.push_back(static_cast<int>(b));
-          c.x0.insert(c.x0.end(), p.begin(), p.end());
-        }
+    c.x0.insert(c.x0.end(), x.begin(), x.end());
   }
   c.x = c.x0;
   c.v.assign(c.x0.size(), 0.0);

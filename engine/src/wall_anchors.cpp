@@ -1,7 +1,10 @@
 #include "wall_anchors.hpp"
 
+#include "tfsi/geometry/lattice.hpp"
+
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 namespace tfsi::engine {
 
@@ -35,21 +38,22 @@ std::vector<double> make_wall_anchors(const config::WallSpec& wall, double d) {
       for (long k = -reach; k <= reach; ++k)
         if ((i * i + j * j + k * k) * d * d <= t * t * (1 + 1e-12) && (i || j || k)) stencil.push_back({i, j, k});
   // Inside flags over the candidate block grown by the reach, so the stencil never leaves it.
-  const long m[3] = {n[0] + 2 * reach, n[1] + 2 * reach, n[2] + 2 * reach};
-  std::vector<std::uint8_t> inside(static_cast<std::size_t>(m[0] * m[1] * m[2]));
-  auto at = [&](long i, long j, long k) { return static_cast<std::size_t>((i * m[1] + j) * m[2] + k); };
-  auto point = [&](long i, long j, long k) {
-    return config::Vec3{(lo[0] - reach + i + 0.5) * d, (lo[1] - reach + j + 0.5) * d, (lo[2] - reach + k + 0.5) * d};
-  };
-  for (long i = 0; i < m[0]; ++i)
-    for (long j = 0; j < m[1]; ++j)
-      for (long k = 0; k < m[2]; ++k) inside[at(i, j, k)] = config::contains(wall.fluid_region, point(i, j, k));
+  geometry::LatticeBlock block;
+  block.spacing = d;
+  for (int k = 0; k < 3; ++k) {
+    block.first[k] = lo[k] - reach;
+    block.count[k] = n[k] + 2 * reach;
+  }
+  const std::vector<std::uint8_t> inside = geometry::inside_flags(config::to_shape(wall.fluid_region), block);
+  auto at = [&](long i, long j, long k) { return block.at(i, j, k); };
+  const std::optional<geometry::Shape> region =
+      wall.region ? std::optional<geometry::Shape>(config::to_shape(*wall.region)) : std::nullopt;
   for (long i = reach; i < reach + n[0]; ++i)
     for (long j = reach; j < reach + n[1]; ++j)
       for (long k = reach; k < reach + n[2]; ++k) {
         if (inside[at(i, j, k)]) continue;
-        const config::Vec3 p = point(i, j, k);
-        if (wall.region && !config::contains(*wall.region, p)) continue;
+        const config::Vec3 p = block.point(i, j, k);
+        if (region && !region->contains(p)) continue;
         bool near = false;
         for (const Offset& o : stencil)
           if (inside[at(i + o.i, j + o.j, k + o.k)]) {

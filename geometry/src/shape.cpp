@@ -1,17 +1,20 @@
 #include "tfsi/geometry/shape.hpp"
 
+#include "tfsi/geometry/surface.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <utility>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace tfsi::geometry {
 
 struct Shape::Node {
-  enum Kind { Box, Cylinder, Sphere, Union, Intersection, Difference } kind;
-  Vec3 a{}, b{};
+  enum Kind { Box, Cylinder, Sphere, Surface, Union, Intersection, Difference } kind;
+  Vec3 a{}, b{};  // box: min, max; cylinder: base, axis; sphere: centre
   double r = 0.0;
+  std::shared_ptr<const geometry::Surface> surface;
   std::shared_ptr<const Node> l, rgt;
 };
 
@@ -22,18 +25,22 @@ Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] 
 bool inside(const Shape::Node& n, const Vec3& p) {
   switch (n.kind) {
     case Shape::Node::Box:
-      return p[0] >= n.a[0] && p[0] <= n.b[0] && p[1] >= n.a[1] && p[1] <= n.b[1] && p[2] >= n.a[2] &&
-             p[2] <= n.b[2];
+      for (int i = 0; i < 3; ++i)
+        if (p[i] < n.a[i] || p[i] > n.b[i]) return false;
+      return true;
     case Shape::Node::Cylinder: {
-      const Vec3 ax = sub(n.b, n.a), d = sub(p, n.a);
-      const double L2 = dot(ax, ax), t = dot(d, ax);
-      if (t < 0.0 || t > L2) return false;
-      return dot(d, d) - t * t / L2 <= n.r * n.r;
+      // Axial coordinate t in [0, 1] along the axis, radial distance <= radius.
+      const Vec3 d = sub(p, n.a);
+      const double aa = dot(n.b, n.b);
+      const double t = dot(d, n.b) / aa;
+      if (t < 0.0 || t > 1.0) return false;
+      return dot(d, d) - t * t * aa <= n.r * n.r;
     }
     case Shape::Node::Sphere: {
       const Vec3 d = sub(p, n.a);
       return dot(d, d) <= n.r * n.r;
     }
+    case Shape::Node::Surface: return n.surface->contains(p);
     case Shape::Node::Union: return inside(*n.l, p) || inside(*n.rgt, p);
     case Shape::Node::Intersection: return inside(*n.l, p) && inside(*n.rgt, p);
     case Shape::Node::Difference: return inside(*n.l, p) && !inside(*n.rgt, p);
@@ -41,57 +48,90 @@ bool inside(const Shape::Node& n, const Vec3& p) {
   return false;
 }
 
-void bbox(const Shape::Node& n, Vec3& lo, Vec3& hi) {
+void inside(const Shape::Node& n, const double* xyz, std::size_t count, std::uint8_t* out) {
   switch (n.kind) {
-    case Shape::Node::Box: lo = n.a; hi = n.b; return;
-    case Shape::Node::Cylinder:
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(n.a[k], n.b[k]) - n.r;
-        hi[k] = std::max(n.a[k], n.b[k]) + n.r;
-      }
-      return;
-    case Shape::Node::Sphere:
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = n.a[k] - n.r;
-        hi[k] = n.a[k] + n.r;
-      }
-      return;
+    case Shape::Node::Surface: n.surface->contains(xyz, count, out); return;
     case Shape::Node::Union:
-    case Shape::Node::Intersection: {
-      Vec3 l1, h1, l2, h2;
-      bbox(*n.l, l1, h1);
-      bbox(*n.rgt, l2, h2);
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = n.kind == Shape::Node::Union ? std::min(l1[k], l2[k]) : std::max(l1[k], l2[k]);
-        hi[k] = n.kind == Shape::Node::Union ? std::max(h1[k], h2[k]) : std::min(h1[k], h2[k]);
-      }
+    case Shape::Node::Intersection:
+    case Shape::Node::Difference: {
+      inside(*n.l, xyz, count, out);
+      std::vector<std::uint8_t> right(count);
+      inside(*n.rgt, xyz, count, right.data());
+      for (std::size_t i = 0; i < count; ++i)
+        out[i] = n.kind == Shape::Node::Union          ? (out[i] || right[i])
+                 : n.kind == Shape::Node::Intersection ? (out[i] && right[i])
+                                                       : (out[i] && !right[i]);
       return;
     }
-    case Shape::Node::Difference: bbox(*n.l, lo, hi); return;
+    default:
+      for (std::size_t i = 0; i < count; ++i) out[i] = inside(n, {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]});
   }
+}
+
+Aabb bbox(const Shape::Node& n) {
+  Aabb b;
+  switch (n.kind) {
+    case Shape::Node::Box: b.min = n.a; b.max = n.b; return b;
+    case Shape::Node::Cylinder: {
+      // The end-cap discs have half-extent r * sqrt(1 - (a_i/|a|)^2) along axis i.
+      const double aa = dot(n.b, n.b);
+      for (int i = 0; i < 3; ++i) {
+        const double e = n.r * std::sqrt(std::max(0.0, 1.0 - n.b[i] * n.b[i] / aa));
+        const double end = n.a[i] + n.b[i];
+        b.min[i] = std::min(n.a[i], end) - e;
+        b.max[i] = std::max(n.a[i], end) + e;
+      }
+      return b;
+    }
+    case Shape::Node::Sphere:
+      for (int i = 0; i < 3; ++i) {
+        b.min[i] = n.a[i] - n.r;
+        b.max[i] = n.a[i] + n.r;
+      }
+      return b;
+    case Shape::Node::Surface: return n.surface->bounding_box();
+    case Shape::Node::Union:
+    case Shape::Node::Intersection: {
+      const Aabb l = bbox(*n.l), r = bbox(*n.rgt);
+      if (n.kind == Shape::Node::Union && l.empty()) return r;  // an empty part adds nothing to the hull
+      if (n.kind == Shape::Node::Union && r.empty()) return l;
+      for (int i = 0; i < 3; ++i) {
+        b.min[i] = n.kind == Shape::Node::Union ? std::min(l.min[i], r.min[i]) : std::max(l.min[i], r.min[i]);
+        b.max[i] = n.kind == Shape::Node::Union ? std::max(l.max[i], r.max[i]) : std::min(l.max[i], r.max[i]);
+      }
+      return b;
+    }
+    case Shape::Node::Difference: return bbox(*n.l);
+  }
+  return b;
+}
+
+std::shared_ptr<Shape::Node> node(Shape::Node::Kind k) {
+  auto n = std::make_shared<Shape::Node>();
+  n->kind = k;
+  return n;
 }
 }  // namespace
 
 Shape Shape::box(const Vec3& lo, const Vec3& hi) {
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Box;
+  auto n = node(Node::Box);
   n->a = lo;
   n->b = hi;
   return Shape(n);
 }
-Shape Shape::cylinder(const Vec3& a, const Vec3& b, double radius) {
+Shape Shape::cylinder_along(const Vec3& base, const Vec3& axis, double radius) {
   if (!(radius > 0.0)) throw std::invalid_argument("Shape::cylinder: radius must be > 0");
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Cylinder;
-  n->a = a;
-  n->b = b;
+  if (!(dot(axis, axis) > 0.0)) throw std::invalid_argument("Shape::cylinder: the axis must be nonzero");
+  auto n = node(Node::Cylinder);
+  n->a = base;
+  n->b = axis;
   n->r = radius;
   return Shape(n);
 }
+Shape Shape::cylinder(const Vec3& a, const Vec3& b, double radius) { return cylinder_along(a, sub(b, a), radius); }
 Shape Shape::sphere(const Vec3& c, double radius) {
   if (!(radius > 0.0)) throw std::invalid_argument("Shape::sphere: radius must be > 0");
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Sphere;
+  auto n = node(Node::Sphere);
   n->a = c;
   n->r = radius;
   return Shape(n);
@@ -104,66 +144,37 @@ Shape Shape::orthogonal_cylinders(const Vec3& c, const Vec3& e1, const Vec3& e2,
   };
   return axis(e1) & axis(e2);
 }
+Shape Shape::surface(std::shared_ptr<const Surface> s) {
+  if (!s) throw std::invalid_argument("Shape::surface: no surface");
+  auto n = node(Node::Surface);
+  n->surface = std::move(s);
+  return Shape(n);
+}
 Shape Shape::operator|(const Shape& o) const {
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Union;
+  auto n = node(Node::Union);
   n->l = node_;
   n->rgt = o.node_;
   return Shape(n);
 }
 Shape Shape::operator&(const Shape& o) const {
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Intersection;
+  auto n = node(Node::Intersection);
   n->l = node_;
   n->rgt = o.node_;
   return Shape(n);
 }
 Shape Shape::operator-(const Shape& o) const {
-  auto n = std::make_shared<Node>();
-  n->kind = Node::Difference;
+  auto n = node(Node::Difference);
   n->l = node_;
   n->rgt = o.node_;
   return Shape(n);
 }
 bool Shape::contains(const Vec3& p) const { return inside(*node_, p); }
-void Shape::bounds(Vec3& lo, Vec3& hi) const { bbox(*node_, lo, hi); }
-
-std::vector<double> lattice_points(const Shape& shape, double dp, const Vec3& origin) {
-  if (!(dp > 0.0)) throw std::invalid_argument("lattice_points: dp must be > 0");
-  Vec3 lo, hi;
-  shape.bounds(lo, hi);
-  long i0[3], i1[3];
-  for (int k = 0; k < 3; ++k) {
-    i0[k] = static_cast<long>(std::floor((lo[k] - origin[k]) / dp)) - 1;
-    i1[k] = static_cast<long>(std::ceil((hi[k] - origin[k]) / dp)) + 1;
-  }
-  // Points in Morton (Z-curve) order of their lattice indices: bond families then touch compact ranges of
-  // memory, which keeps the per-step neighbour gathers in cache for large clouds.
-  auto spread = [](std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  };
-  std::vector<std::pair<std::uint64_t, std::array<double, 3>>> keyed;
-  for (long i = i0[0]; i <= i1[0]; ++i)
-    for (long j = i0[1]; j <= i1[1]; ++j)
-      for (long k = i0[2]; k <= i1[2]; ++k) {
-        const Vec3 p{origin[0] + (i + 0.5) * dp, origin[1] + (j + 0.5) * dp, origin[2] + (k + 0.5) * dp};
-        if (!shape.contains(p)) continue;
-        const std::uint64_t key = spread(static_cast<std::uint64_t>(i - i0[0])) |
-                                  spread(static_cast<std::uint64_t>(j - i0[1])) << 1 |
-                                  spread(static_cast<std::uint64_t>(k - i0[2])) << 2;
-        keyed.push_back({key, p});
-      }
-  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<double> out;
-  out.reserve(3 * keyed.size());
-  for (const auto& kp : keyed) out.insert(out.end(), kp.second.begin(), kp.second.end());
-  return out;
+void Shape::contains(const double* xyz, std::size_t n, std::uint8_t* out) const { inside(*node_, xyz, n, out); }
+Aabb Shape::bounding_box() const { return bbox(*node_); }
+void Shape::bounds(Vec3& lo, Vec3& hi) const {
+  const Aabb b = bbox(*node_);
+  lo = b.min;
+  hi = b.max;
 }
 
 }  // namespace tfsi::geometry

@@ -75,6 +75,10 @@ bodies:
         - {type: box, min: [0.1, 0.1, 0], max: [0.3, 0.2, 0.1]}
         - {type: sphere, centre: [0.2, 0.15, 0.05], radius: 0.09}
     motion: {velocity: [0.1, 0, 0], amplitude: [0, 0.05, 0], frequency: 2, phase: 0}
+  - name: stone                   # a closed surface in mm, beside this file, turned 90 degrees about z
+    kind: static
+    shape: {type: surface, file: stone.stl, scale: 1.0e-3, rotate: {axis: [0, 0, 1], angle: 90},
+            translate: [0.6, 0.2, 0.05]}
 ```
 )";
 
@@ -117,13 +121,17 @@ std::string allowed_text(const Entry& e) {
 
 std::string section_heading(const std::string& section) {
   if (section.empty()) return "Top level";
-  if (section == "shape") return "Shapes (`bodies[].shape` and each entry of `of`)";
+  if (section == "shape")
+    return "Shapes (`bodies[].shape`, `bodies[].clamp`, `bodies[].regions[].shape`, `walls[].fluid_region`, "
+           "`walls[].region` and each entry of `of`)";
+  if (section.rfind("shape.", 0) == 0) return "`<shape>." + section.substr(6) + "`";
   return "`" + section + "`";
 }
 
 std::string display_key(const std::string& section, const std::string& name) {
   if (section.empty()) return name;
   if (section == "shape") return "<shape>." + name;
+  if (section.rfind("shape.", 0) == 0) return "<shape>." + section.substr(6) + "." + name;
   return section + "." + name;
 }
 

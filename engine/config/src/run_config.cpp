@@ -1,6 +1,7 @@
 #include "tfsi/config/run_config.hpp"
 
 #include "schema.hpp"
+#include "tfsi/geometry/lattice.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -94,6 +95,7 @@ std::string to_string(ShapeType t) {
     case ShapeType::Cylinder: return "cylinder";
     case ShapeType::Intersection: return "intersection";
     case ShapeType::Union: return "union";
+    case ShapeType::Surface: return "surface";
   }
   return "?";
 }
@@ -128,6 +130,16 @@ ShapeSpec build_shape(const YAML::Node& n) {
     s.base = vec(n["base"]);
     s.axis = vec(n["axis"]);
     s.radius = n["radius"].as<double>();
+  } else if (t == "surface") {
+    s.type = ShapeType::Surface;
+    s.file = n["file"].as<std::string>();
+    s.path = detail::surface_file(n);
+    const geometry::Placement p = detail::surface_placement(n);
+    s.scale = p.scale;
+    s.translate = p.translation;
+    s.rotate_axis = p.rotation_axis;
+    s.rotate_angle = p.rotation_angle_deg;
+    s.surface = detail::surface_of(n);
   } else {
     s.type = from_name(t, {ShapeType::Intersection, ShapeType::Union});
     for (const auto& c : n["of"]) s.children.push_back(build_shape(c));
@@ -272,6 +284,17 @@ void emit_shape(YAML::Emitter& e, const ShapeSpec& s) {
       emit_vec(e, "axis", s.axis);
       emit_num(e, "radius", s.radius);
       break;
+    case ShapeType::Surface:
+      e << YAML::Key << "file" << YAML::Value << s.path;
+      emit_num(e, "scale", s.scale);
+      if (s.rotate_angle != 0.0) {
+        e << YAML::Key << "rotate" << YAML::Value << YAML::Flow << YAML::BeginMap;
+        emit_vec(e, "axis", s.rotate_axis);
+        emit_num(e, "angle", s.rotate_angle);
+        e << YAML::EndMap;
+      }
+      emit_vec(e, "translate", s.translate);
+      break;
     case ShapeType::Intersection:
     case ShapeType::Union:
       e << YAML::Key << "of" << YAML::Value << YAML::BeginSeq;
@@ -298,6 +321,23 @@ void emit_material(YAML::Emitter& e, const MaterialSpec& m) {
   e << YAML::EndMap;
 }
 
+// A body made from a surface that encloses no lattice point (a surface in mm read without scale: 1e-3, or
+// smaller than d_p) would silently vanish from the run.
+void check_surface_bodies_hold_particles(const RunConfig& c, const YAML::Node& root, const std::string& path) {
+  for (std::size_t i = 0; i < c.bodies.size(); ++i) {
+    const ShapeSpec& s = c.bodies[i].shape;
+    if (!has_surface(s) || geometry::holds_lattice_point(to_shape(s), c.particles.spacing)) continue;
+    const Aabb b = bounding_box(s);
+    const YAML::Mark m = root["bodies"][i]["shape"].Mark();
+    std::string extent;
+    for (int k = 0; k < 3; ++k) extent += (k ? " x " : "") + format_number(b.max[k] - b.min[k]);
+    throw ConfigError(path, m.line + 1, m.column + 1, "bodies[" + std::to_string(i) + "].shape",
+                      "the body holds no particle: no lattice point of spacing " +
+                          format_number(c.particles.spacing) + " m lies inside its shape (extent " + extent +
+                          " m; a surface in mm needs scale: 1e-3)");
+  }
+}
+
 }  // namespace
 
 RunConfig parse_run_config(const std::string& yaml_text, const std::string& path) {
@@ -316,7 +356,10 @@ RunConfig parse_run_config(const std::string& yaml_text, const std::string& path
     throw ConfigError(path, line, col, "(syntax)", "YAML syntax error: " + ex.msg);
   }
   const YAML::Node resolved = detail::validate(root, path);
-  return build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+  RunConfig c = build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+  detail::forget_surfaces();
+  check_surface_bodies_hold_particles(c, root, path);
+  return c;
 }
 
 RunConfig load_run_config(const std::string& path) {

@@ -1,6 +1,7 @@
 #include "schema.hpp"
 
 #include "tfsi/config/run_config.hpp"
+#include "tfsi/geometry/surface.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -20,6 +22,10 @@ namespace tfsi::config::detail {
 namespace {
 
 const char* const kNamePattern = "[A-Za-z0-9_.-]+";
+
+thread_local std::string g_file;  // file named in errors raised by fail_at
+// Surfaces read while validating, taken by the builder: keyed by absolute file and placement.
+thread_local std::map<std::string, std::shared_ptr<const geometry::Surface>> g_surfaces;
 
 Entry key(std::string section, std::string name, ValueType type) {
   Entry e;
@@ -129,13 +135,19 @@ std::vector<Entry> declare() {
   add(key("bodies[].motion", "frequency", VT::Number).def("0").ge(0).in("Hz").doc_("Frequency of the oscillating part."));
   add(key("bodies[].motion", "phase", VT::Number).def("0").in("rad").doc_("Phase of the oscillating part."));
 
-  add(key("shape", "type", VT::String).required().one_of({"box", "sphere", "cylinder", "intersection", "union"}).doc_("Primitive or boolean combination."));
+  add(key("shape", "type", VT::String).required().one_of({"box", "sphere", "cylinder", "intersection", "union", "surface"}).doc_("Primitive, boolean combination, or a closed triangulated surface read from a file."));
   add(key("shape", "min", VT::Vector3).required().only_when("type", {"box"}).in("m").doc_("Lower corner of the box."));
   add(key("shape", "max", VT::Vector3).required().only_when("type", {"box"}).in("m").doc_("Upper corner of the box (greater than min in every component)."));
   add(key("shape", "centre", VT::Vector3).required().only_when("type", {"sphere"}).in("m").doc_("Centre of the sphere."));
   add(key("shape", "radius", VT::Number).required().gt(0).only_when("type", {"sphere", "cylinder"}).in("m").doc_("Radius of the sphere or cylinder."));
   add(key("shape", "base", VT::Vector3).required().only_when("type", {"cylinder"}).in("m").doc_("Centre of the cylinder's first end cap."));
   add(key("shape", "axis", VT::Vector3).required().only_when("type", {"cylinder"}).in("m").doc_("Vector from the first to the second end cap (nonzero; its length is the cylinder's length)."));
+  add(key("shape", "file", VT::String).required().only_when("type", {"surface"}).doc_("Closed triangulated surface: STL (ASCII or binary), OBJ, OFF or PLY (by the extension); a relative path is relative to the YAML file's folder. Read once, when the config is read; the particles are the lattice points inside it. Repaired where a segmentation needs it (docs/architecture.md, 'Surfaces'): coincident vertices merged, duplicated and degenerate triangles removed, orientation made consistent and outward, non-manifold vertices split, holes closed when their patches add at most 5 % to the area (else an error); `tfsi check` reports each repair."));
+  add(key("shape", "scale", VT::Number).def("1").gt(0).only_when("type", {"surface"}).doc_("Factor on the file's coordinates, applied first (1e-3 for a file in mm)."));
+  add(key("shape", "rotate", VT::Map).optional("no rotation").only_when("type", {"surface"}).doc_("Rotation about the origin, applied after the scale."));
+  add(key("shape.rotate", "axis", VT::Vector3).required().doc_("Axis of the rotation (nonzero; its length does not matter)."));
+  add(key("shape.rotate", "angle", VT::Number).required().in("degrees").doc_("Angle of the right-handed rotation about axis."));
+  add(key("shape", "translate", VT::Vector3).def("[0, 0, 0]").only_when("type", {"surface"}).in("m").doc_("Translation, applied last: x = R(axis, angle) (scale x_file) + translate."));
   add(key("shape", "of", VT::ShapeList).required().at_least(2).only_when("type", {"intersection", "union"}).doc_("The combined shapes (at least 2; each a shape, recursively)."));
   return s;
 }
@@ -162,6 +174,20 @@ std::vector<Rule> declare_rules() {
                  const Vec3 a = vec_of(res["axis"]);
                  if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) {
                    fail_at(in["axis"], path + ".axis", "axis must be nonzero (its length is the cylinder length)");
+                 }
+               }});
+  r.push_back({"shape.rotate", "rotate: axis is not the zero vector.",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 const Vec3 a = vec_of(res["axis"]);
+                 if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) fail_at(in["axis"], path + ".axis", "axis must be nonzero");
+               }});
+  r.push_back({"shape", "surface: the file is read, placed and repaired (else an error says what is wrong with it).",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 if (res["type"].as<std::string>() != "surface") return;
+                 try {
+                   surface_of(res);
+                 } catch (const geometry::SurfaceError& e) {
+                   fail_at(in["file"], path + ".file", surface_file(res) + ": " + e.what());
                  }
                }});
   for (const char* section : {"bodies[].material", "bodies[].regions[].material"}) {
@@ -208,7 +234,6 @@ std::vector<Rule> declare_rules() {
 }
 
 // ---- Validation ------------------------------------------------------------------------------
-thread_local std::string g_file;  // file named in errors raised by fail_at
 
 std::string join(const std::string& path, const std::string& name) { return path.empty() ? name : path + "." + name; }
 
@@ -455,8 +480,37 @@ void fail_at(const YAML::Node& node, const std::string& key, const std::string& 
   throw ConfigError(g_file, line, col, key, message, allowed);
 }
 
+std::string surface_file(const YAML::Node& shape) {
+  const std::filesystem::path f = shape["file"].as<std::string>();
+  const std::filesystem::path dir = std::filesystem::absolute(std::filesystem::path(g_file)).parent_path();
+  return (f.is_absolute() ? f : dir / f).lexically_normal().string();
+}
+
+geometry::Placement surface_placement(const YAML::Node& shape) {
+  geometry::Placement p;
+  p.scale = shape["scale"].as<double>();
+  p.translation = vec_of(shape["translate"]);
+  if (const YAML::Node r = shape["rotate"]) {
+    p.rotation_axis = vec_of(r["axis"]);
+    p.rotation_angle_deg = r["angle"].as<double>();
+  }
+  return p;
+}
+
+std::shared_ptr<const geometry::Surface> surface_of(const YAML::Node& shape) {
+  const geometry::Placement p = surface_placement(shape);
+  std::string key = surface_file(shape) + "|" + format_number(p.scale) + "|" + format_number(p.rotation_angle_deg);
+  for (int k = 0; k < 3; ++k) key += "|" + format_number(p.translation[k]) + "|" + format_number(p.rotation_axis[k]);
+  auto it = g_surfaces.find(key);
+  if (it == g_surfaces.end()) it = g_surfaces.emplace(key, geometry::Surface::from_file(surface_file(shape), p)).first;
+  return it->second;
+}
+
+void forget_surfaces() { g_surfaces.clear(); }
+
 YAML::Node validate(const YAML::Node& root, const std::string& file) {
   g_file = file;
+  g_surfaces.clear();
   if (!root.IsDefined() || root.IsNull()) {
     throw ConfigError(file, 1, 1, "(root)", "the file is empty; expected a map with at least version, fluid, particles and bodies");
   }

@@ -3,6 +3,8 @@
 // schema.cpp, with its type, presence/default, allowed range or choices, unit and doc string; the
 // validator, the defaults and docs/config.md all come from these declarations.
 
+#include "tfsi/geometry/surface.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <functional>
@@ -84,6 +86,13 @@ YAML::Node validate(const YAML::Node& root, const std::string& file);
 // Raises a ConfigError at a node of the document currently being validated (used by rules).
 [[noreturn]] void fail_at(const YAML::Node& node, const std::string& key, const std::string& message,
                           const std::string& allowed = {});
+
+// A validated surface shape's file (absolute: relative to the folder of the file being read), its placement,
+// and the surface itself: read at the first call of a parse, shared by later ones (throws SurfaceError).
+std::string surface_file(const YAML::Node& shape);
+geometry::Placement surface_placement(const YAML::Node& shape);
+std::shared_ptr<const geometry::Surface> surface_of(const YAML::Node& shape);
+void forget_surfaces();  // after a parse: the config's shapes hold what they need
 
 std::string format_number(double v);
 std::string format_range(const Range& r);

@@ -1,5 +1,6 @@
 #pragma once
 // The particle geometry lives in tfsi_geometry (shared with the engine's config): pd keeps its names.
+#include "tfsi/geometry/lattice.hpp"
 #include "tfsi/geometry/shape.hpp"
 
 namespace tfsi::pd {

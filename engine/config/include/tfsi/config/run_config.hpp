@@ -2,7 +2,10 @@
 // The engine's run configuration (YAML schema v1): plain data, a validating loader, the resolved
 // config writer and the generated reference (docs/config.md). All values are SI.
 
+#include "tfsi/geometry/shape.hpp"
+
 #include <array>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -10,7 +13,7 @@
 
 namespace tfsi::config {
 
-using Vec3 = std::array<double, 3>;
+using Vec3 = geometry::Vec3;
 
 // Thrown by load_run_config / parse_run_config for every problem in the user's file.
 // what() == "FILE:LINE:COL: KEY: message (allowed: ...)"; the "(allowed: ...)" part only when known.
@@ -33,9 +36,9 @@ enum class ProgressMode { Auto, Tty, Plain, Off };
 enum class SharpeningType { Power, Tanh, None };
 enum class BodyKind { Static, Prescribed, Deformable };
 enum class MaterialLaw { Ogden, NeoHookean, StVenantKirchhoff };
-enum class ShapeType { Box, Sphere, Cylinder, Intersection, Union };
+enum class ShapeType { Box, Sphere, Cylinder, Intersection, Union, Surface };
 
-// A body's geometry as written in the config: a recursive CSG tree of primitives.
+// A body's geometry as written in the config: a recursive CSG tree of primitives and closed surfaces.
 struct ShapeSpec {
   ShapeType type = ShapeType::Box;
   Vec3 min{};    // box: lower corner
@@ -45,20 +48,27 @@ struct ShapeSpec {
   Vec3 base{};   // cylinder: centre of the first end cap
   Vec3 axis{};   // cylinder: vector from the first to the second end cap (its length is the length)
   std::vector<ShapeSpec> children;  // intersection, union (>= 2)
+  // surface: x = R(rotate_axis, rotate_angle) (scale x_file) + translate
+  std::string file;            // as written
+  std::string path;            // absolute (a relative file is relative to the YAML file's folder)
+  double scale = 1.0;
+  Vec3 translate{};
+  Vec3 rotate_axis{0, 0, 1};
+  double rotate_angle = 0.0;   // degrees
+  std::shared_ptr<const geometry::Surface> surface;  // loaded, repaired and indexed once, when the config is read
 };
 
-// Axis-aligned bounding box; empty() when min > max in some component (e.g. a disjoint intersection).
-struct Aabb {
-  Vec3 min{};
-  Vec3 max{};
-  bool empty() const { return min[0] > max[0] || min[1] > max[1] || min[2] > max[2]; }
-};
+using Aabb = geometry::Aabb;
 
-// Is p inside the shape (boundary included)?
+// The shape as the geometry library evaluates it (build it once where many points are tested).
+geometry::Shape to_shape(const ShapeSpec& shape);
+// Is p inside the shape (boundary included)? Thin wrapper of to_shape(shape).contains(p).
 bool contains(const ShapeSpec& shape, const Vec3& p);
-// Smallest axis-aligned box holding the shape (exact for box, sphere and cylinder; for intersection the
-// intersection of the children's boxes, for union their hull).
+// Smallest axis-aligned box holding the shape (exact for box, sphere, cylinder and surface; for intersection
+// the intersection of the children's boxes, for union their hull).
 Aabb bounding_box(const ShapeSpec& shape);
+// Does the shape hold a surface somewhere in its tree?
+bool has_surface(const ShapeSpec& shape);
 
 // Prescribed rigid-body velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase).
 struct MotionSpec {
