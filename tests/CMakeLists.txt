@@ -6,6 +6,7 @@ target_link_libraries(tfsi_catch_main PUBLIC Catch2::Catch2)
 set(TFSI_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/benchmarks/reference")
 set(TFSI_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root)
 
+add_subdirectory(geometry)
 add_subdirectory(pd)
 add_subdirectory(interp)
 add_subdirectory(engine)

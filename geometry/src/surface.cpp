@@ -58,6 +58,7 @@ std::string Repairs::summary() const {
   auto add = [&s](const std::string& part) { s += (s.empty() ? "" : ", ") + part; };
   if (duplicate_or_degenerate_removed)
     add(std::to_string(duplicate_or_degenerate_removed) + " duplicate or degenerate triangles removed");
+  if (triangles_reoriented) add(std::to_string(triangles_reoriented) + " triangles turned to agree with their neighbours");
   if (non_manifold_vertices_split) add(std::to_string(non_manifold_vertices_split) + " non-manifold vertices split");
   if (holes_filled) {
     char area[32];
@@ -131,8 +132,20 @@ std::shared_ptr<const Surface> build(std::vector<Point> points, std::vector<Poly
   rep.duplicate_or_degenerate_removed = rep.triangles_read - polygons.size();
   if (polygons.empty()) throw SurfaceError("no triangle is left once degenerate and duplicated ones are removed");
   const std::size_t n_points = points.size();
+  const std::vector<Polygon> before = polygons;
   PMP::orient_polygon_soup(points, polygons);
   rep.non_manifold_vertices_split = points.size() - n_points;
+  // A polygon turned around: the vertex that followed its first one now precedes it (split vertices keep their
+  // coordinates, so compare those).
+  for (std::size_t i = 0; i < polygons.size() && i < before.size(); ++i) {
+    const Polygon &now = polygons[i], &was = before[i];
+    const std::size_t n = now.size();
+    for (std::size_t k = 0; k < n; ++k)
+      if (points[now[k]] == points[was[0]]) {
+        if (points[now[(k + 1) % n]] != points[was[1]]) ++rep.triangles_reoriented;
+        break;
+      }
+  }
 
   Mesh mesh;
   PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);

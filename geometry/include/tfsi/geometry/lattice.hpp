@@ -25,7 +25,8 @@ struct LatticeBlock {
   }
 };
 
-// The block of every lattice point within one spacing of the box (a margin that keeps rounding out).
+// A block holding every lattice point of the box and at least one layer beyond it on each side (a margin that
+// keeps rounding out).
 LatticeBlock covering_block(const Aabb& box, double spacing, const Vec3& origin = {0.0, 0.0, 0.0});
 
 // inside[at(i, j, k)] = 1 where the shape holds the block's point (i, j, k): evaluated plane by plane in batches.

@@ -38,12 +38,14 @@ struct Placement {
 struct Repairs {
   std::size_t triangles_read = 0;
   std::size_t duplicate_or_degenerate_removed = 0;  // triangles
+  std::size_t triangles_reoriented = 0;  // turned to agree with their neighbours
   std::size_t non_manifold_vertices_split = 0;
   std::size_t holes_filled = 0;
   double hole_area = 0.0;  // area of the patches that closed them
-  bool orientation_reversed = false;  // some or all triangles were turned to face outward
+  bool orientation_reversed = false;  // whole components were turned to face outward
   bool any() const {
-    return duplicate_or_degenerate_removed || non_manifold_vertices_split || holes_filled || orientation_reversed;
+    return duplicate_or_degenerate_removed || triangles_reoriented || non_manifold_vertices_split || holes_filled ||
+           orientation_reversed;
   }
   std::string summary() const;  // "none" or e.g. "2 holes filled (1.2e-8 m^2), 4 duplicate triangles removed"
 };
