@@ -1,5 +1,6 @@
 // Run config: schema validation (good files, the bad-file corpus), resolved config, geometry.
 #include "tfsi/config/run_config.hpp"
+#include "tfsi/geometry/surface.hpp"
 
 #include <catch2/catch.hpp>
 #include <yaml-cpp/yaml.h>
@@ -299,6 +300,52 @@ TEST_CASE("resolved_yaml loads back to the same config and carries derived value
       CHECK(x.max == y.max);
     }
   }
+}
+
+TEST_CASE("surface shapes: a body, region, clamp and wall read from files beside the YAML, each read once",
+          "[config][surface]") {
+  const RunConfig c = load_run_config((kConfigs / "good" / "surface.yaml").string());
+  const fs::path stl = fs::absolute(kConfigs / "good" / "surfaces" / "cube_mm.stl").lexically_normal();
+  const BodySpec& b = c.bodies[0];
+  REQUIRE(b.shape.type == ShapeType::Surface);
+  CHECK(b.shape.file == "surfaces/cube_mm.stl");
+  CHECK(b.shape.path == stl.string());
+  CHECK(b.shape.scale == 1.0e-3);
+  CHECK(b.shape.rotate_axis == Vec3{0, 0, 1});
+  CHECK(b.shape.rotate_angle == 90);
+  CHECK(b.shape.translate == Vec3{0.01, 0, 0});
+  REQUIRE(b.shape.surface);
+  // Rotated by 90 degrees about z, then moved: [0, 10] mm in x and y becomes x in [0, 10] mm, y in [0, 10] mm
+  // taken to [-10, 0] mm, and x + 10 mm.
+  const Aabb box = bounding_box(b.shape);
+  CHECK(box.min[0] == Approx(0.0).margin(1e-12));
+  CHECK(box.max[0] == Approx(0.01));
+  CHECK(box.min[1] == Approx(0.0).margin(1e-12));
+  CHECK(box.max[1] == Approx(0.01));
+  CHECK(b.shape.surface->enclosed_volume() == Approx(1e-6));
+  CHECK(contains(b.shape, {0.0055, 0.0045, 0.0095}));
+  CHECK_FALSE(contains(b.shape, {0.0055, 0.0045, 0.0105}));
+  // The clamp's surface has the same file and placement: the same loaded surface, not a second copy.
+  REQUIRE(b.clamp);
+  CHECK(b.clamp->children[0].surface == b.shape.surface);
+  CHECK(b.regions[0].shape.surface != b.shape.surface);
+  CHECK(contains(b.regions[0].shape, {0.0045, 0.0045, 0.0045}));
+  CHECK_FALSE(contains(b.regions[0].shape, {0.0055, 0.0045, 0.0045}));
+  REQUIRE(c.walls.size() == 1);
+  CHECK(c.walls[0].fluid_region.type == ShapeType::Surface);
+  CHECK(contains(c.walls[0].fluid_region, {0.014, 0.014, 0.019}));
+  CHECK(contains(*c.walls[0].region, {0.019, 0.019, 0.019}));
+  // The resolved YAML names the file by its absolute path and reads back to the same geometry.
+  YAML::Node doc = YAML::Load(resolved_yaml(c));
+  CHECK(doc["bodies"][0]["shape"]["file"].as<std::string>() == stl.string());
+  doc.remove("derived");
+  YAML::Emitter e;
+  e << doc;
+  const RunConfig r = parse_run_config(e.c_str(), "/elsewhere/resolved.yaml");
+  CHECK(r.bodies[0].shape.path == stl.string());
+  CHECK(r.bodies[0].shape.rotate_angle == 90);
+  CHECK(bounding_box(r.bodies[0].shape).max == bounding_box(b.shape).max);
+  CHECK(r.walls[0].fluid_region.scale == 2.0e-3);
 }
 
 TEST_CASE("relative output_dir resolves against the YAML file's folder", "[config]") {

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -330,7 +331,11 @@ void check_surface_bodies_hold_particles(const RunConfig& c, const YAML::Node& r
     const Aabb b = bounding_box(s);
     const YAML::Mark m = root["bodies"][i]["shape"].Mark();
     std::string extent;
-    for (int k = 0; k < 3; ++k) extent += (k ? " x " : "") + format_number(b.max[k] - b.min[k]);
+    for (int k = 0; k < 3; ++k) {
+      char e[32];
+      std::snprintf(e, sizeof e, "%s%.3g", k ? " x " : "", b.max[k] - b.min[k]);
+      extent += e;
+    }
     throw ConfigError(path, m.line + 1, m.column + 1, "bodies[" + std::to_string(i) + "].shape",
                       "the body holds no particle: no lattice point of spacing " +
                           format_number(c.particles.spacing) + " m lies inside its shape (extent " + extent +

@@ -1,0 +1,8 @@
+# expect: bodies[0].shape.file | the file is empty
+version: 1
+fluid: {rho: 1000}
+particles: {spacing: 0.001}
+bodies:
+  - name: clot
+    kind: static
+    shape: {type: surface, file: surfaces/empty.stl, scale: 1.0e-3}
