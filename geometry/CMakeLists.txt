@@ -1,10 +1,11 @@
 # tfsi_geometry: shapes, the particle lattice and closed surfaces (no MPI, YAML, HDF5 or OpenFOAM inside).
-# Surfaces use CGAL (libcgal-dev, header-only with GMP/MPFR); it stays private to src/surface.cpp.
+# Surfaces and nearest-point search use CGAL (libcgal-dev, header-only with GMP/MPFR), private to their sources.
 find_package(CGAL REQUIRED)
 add_library(tfsi_geometry STATIC
   src/shape.cpp
   src/lattice.cpp
   src/surface.cpp
+  src/nearest.cpp
 )
 add_library(tfsi::geometry ALIAS tfsi_geometry)
 target_include_directories(tfsi_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,6 +3,7 @@
 // (normally launched through bin/tfsi, which also validates the config before starting any MPI job).
 #include "coupled_run.hpp"
 #include "rigid_cloud.hpp"
+#include "scene_check.hpp"
 #include "tfsi/config/run_config.hpp"
 #include "tfsi/coupling/protocol.hpp"
 
@@ -31,6 +32,7 @@ int check(const std::string& path) {
     std::printf("%s: valid (run '%s', %zu bod%s, d_p = %g m, output in %s)\n", path.c_str(), cfg.run.name.c_str(),
                 cfg.bodies.size(), cfg.bodies.size() == 1 ? "y" : "ies", cfg.particles.spacing,
                 cfg.run.output_dir.c_str());
+    std::fputs(tfsi::engine::format_scene_check(tfsi::engine::check_scene(cfg)).c_str(), stdout);
     return 0;
   } catch (const tfsi::config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -60,3 +60,9 @@ add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
 target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.wall_anchors COMMAND test_engine_wall_anchors)
 set_tests_properties(engine.wall_anchors PROPERTIES LABELS engine)
+
+# --- tfsi check's scene report (engine core) --------------------------------------------------------
+add_executable(test_engine_scene_check test_scene_check.cpp)
+target_link_libraries(test_engine_scene_check PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.scene_check COMMAND test_engine_scene_check)
+set_tests_properties(engine.scene_check PROPERTIES LABELS engine)
