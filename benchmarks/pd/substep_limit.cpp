@@ -4,6 +4,7 @@
 // is too generous shows as a blow-up (drift >> 1). Usage: substep_limit RUN.yaml [s ...]
 #include "pd_material.hpp"
 #include "tfsi/config/run_config.hpp"
+#include "tfsi/geometry/lattice.hpp"
 #include "tfsi/pd/model.hpp"
 
 #include <cmath>
@@ -28,14 +29,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const double dp = cfg.particles.spacing;
-  const config::Aabb bb = config::bounding_box(body->shape);
-  std::vector<double> x;
-  for (long i = std::lround(std::floor(bb.min[0] / dp - 0.5)); i <= std::lround(std::ceil(bb.max[0] / dp)); ++i)
-    for (long j = std::lround(std::floor(bb.min[1] / dp - 0.5)); j <= std::lround(std::ceil(bb.max[1] / dp)); ++j)
-      for (long k = std::lround(std::floor(bb.min[2] / dp - 0.5)); k <= std::lround(std::ceil(bb.max[2] / dp)); ++k) {
-        const config::Vec3 p{(i + 0.5) * dp, (j + 0.5) * dp, (k + 0.5) * dp};
-        if (config::contains(body->shape, p)) x.insert(x.end(), p.begin(), p.end());
-      }
+  // The body's particles as the engine makes them (the one lattice generator, the engine's order).
+  const std::vector<double> x =
+      geometry::lattice_points(config::to_shape(body->shape), dp, {0, 0, 0}, geometry::LatticeOrder::Lexicographic);
   const config::MaterialSpec& ms = body->material;
   const pd::MaterialParams m = engine::pd_material(ms);  // the engine's own mapping (damage, adhesion too)
   std::vector<double> factors;
