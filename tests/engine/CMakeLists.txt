@@ -66,3 +66,10 @@ add_executable(test_engine_scene_check test_scene_check.cpp)
 target_link_libraries(test_engine_scene_check PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.scene_check COMMAND test_engine_scene_check)
 set_tests_properties(engine.scene_check PROPERTIES LABELS engine)
+
+# --- the Tobin clot twice: analytic intersection and gmsh's STL of it (benchmarks/tobin/clot_stl.py) -------
+add_executable(tobin_stl_compare tobin_stl_compare.cpp)
+target_link_libraries(tobin_stl_compare PRIVATE tfsi_engine_core tfsi_warnings)
+add_test(NAME engine.tobin_stl COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/benchmarks/tobin/clot_stl.py
+         --out ${CMAKE_CURRENT_BINARY_DIR}/tobin_stl --compare $<TARGET_FILE:tobin_stl_compare>)
+set_tests_properties(engine.tobin_stl PROPERTIES LABELS engine TIMEOUT 300)
