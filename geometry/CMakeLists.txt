@@ -6,6 +6,7 @@ add_library(tfsi_geometry STATIC
   src/lattice.cpp
   src/surface.cpp
   src/nearest.cpp
+  src/wall_layer.cpp
 )
 add_library(tfsi::geometry ALIAS tfsi_geometry)
 target_include_directories(tfsi_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
