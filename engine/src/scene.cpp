@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 namespace tfsi::engine {
@@ -82,20 +83,27 @@ void Scene::make_pd_model(const std::vector<double>& x_def) {
   pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
   pd::Model& m = pd_->local();
   region_.assign(m.size(), 0.0);
+  // Each body's region and clamp shapes, built once.
+  std::vector<std::vector<geometry::Shape>> regions(cfg_.bodies.size());
+  std::vector<std::optional<geometry::Shape>> clamps(cfg_.bodies.size());
+  for (std::size_t b = 0; b < cfg_.bodies.size(); ++b) {
+    for (const auto& r : cfg_.bodies[b].regions) regions[b].push_back(config::to_shape(r.shape));
+    if (cfg_.bodies[b].clamp) clamps[b] = config::to_shape(*cfg_.bodies[b].clamp);
+  }
   std::vector<std::size_t> clamped;
   for (std::size_t i = 0; i < m.size(); ++i) {
-    const int body = def_body_[static_cast<std::size_t>(pd_->global_ids()[i])];
-    const config::BodySpec& b = cfg_.bodies[static_cast<std::size_t>(body)];
+    const std::size_t body = static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])]);
+    const config::BodySpec& b = cfg_.bodies[body];
     const config::Vec3 x{m.reference_positions()[3 * i], m.reference_positions()[3 * i + 1],
                          m.reference_positions()[3 * i + 2]};
     const config::MaterialSpec* mat = &b.material;
     for (std::size_t r = 0; r < b.regions.size(); ++r)
-      if (config::contains(b.regions[r].shape, x)) {
+      if (regions[body][r].contains(x)) {
         mat = &b.regions[r].material;
         region_[i] = static_cast<double>(r + 1);
       }
     m.set_material(i, pd_material(*mat));
-    if (b.clamp && config::contains(*b.clamp, x)) clamped.push_back(i);
+    if (clamps[body] && clamps[body]->contains(x)) clamped.push_back(i);
   }
   if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
   std::vector<double> anchors;
