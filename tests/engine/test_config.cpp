@@ -469,3 +469,65 @@ TEST_CASE("the generated reference documents every key of the full example", "[c
   CHECK(md.find("| `particles.horizon_ratio` | number | default `3` | [1.5, 6] |") != std::string::npos);
   CHECK(md.find("| `coupling.timeout_s` | number | default `600` | (0, 1e6] | s |") != std::string::npos);
 }
+
+TEST_CASE("integer keys: every one has a range inside int, and the top of it loads exactly", "[config]") {
+  // pd.max_substeps had no upper bound: 4294967297 passed and became -2147483648 (bad corpus:
+  // pd_max_substeps_overflow.yaml); checkpoint_keep: 1000000, its documented maximum, resolved to the text
+  // "1e6", which an int cannot be read from.
+  std::string text = kMinimal;
+  text += "run: {checkpoint_keep: 1000000}\npd: {max_substeps: 2147483647}\n";
+  const RunConfig c = parse_run_config(text, "/tmp/t.yaml");
+  CHECK(c.run.checkpoint_keep == 1000000);
+  CHECK(c.pd.max_substeps == 2147483647);
+  const std::string resolved = resolved_yaml(c);
+  const RunConfig back = parse_run_config(resolved.substr(0, resolved.find("derived:")), "/tmp/t.yaml");
+  CHECK(back.run.checkpoint_keep == 1000000);
+  CHECK(back.pd.max_substeps == 2147483647);
+  std::string over = kMinimal;
+  over += "pd: {max_substeps: 2147483648}\n";
+  const ConfigError e = error_of(over);
+  CHECK(e.key == "pd.max_substeps");
+  CHECK(e.allowed == "[1, 2147483647]");
+}
+
+TEST_CASE("run.max_memory_gb: optional, positive, kept in the resolved config", "[config]") {
+  CHECK_FALSE(parse_run_config(kMinimal, "/tmp/t.yaml").run.max_memory_gb.has_value());
+  const RunConfig c = parse_run_config(std::string(kMinimal) + "run: {max_memory_gb: 2.5}\n", "/tmp/t.yaml");
+  REQUIRE(c.run.max_memory_gb.has_value());
+  CHECK(*c.run.max_memory_gb == 2.5);
+  const std::string resolved = resolved_yaml(c);
+  CHECK(*parse_run_config(resolved.substr(0, resolved.find("derived:")), "/tmp/t.yaml").run.max_memory_gb == 2.5);
+  CHECK(error_of(std::string(kMinimal) + "run: {max_memory_gb: -1}\n").key == "run.max_memory_gb");
+}
+
+TEST_CASE("lattice_walk: every point below the budget, a stratified subset above it, thin axes whole", "[config]") {
+  Aabb box;
+  box.min = {0.0, 0.0, 0.0};
+  box.max = {1.0, 1.0, 0.02};
+  // make_rigid_cloud's index range: floor(min / d - 1/2) .. ceil(max / d - 1/2), one point beyond each face.
+  const LatticeWalk all = lattice_walk(box, 0.01, 1e6);
+  CHECK(all.exact());
+  CHECK(all.n[0] == 102);
+  CHECK(all.n[2] == 4);
+  CHECK(all.points() == 102 * 102 * 4);
+  CHECK(all.weight() == 1.0);
+  const Vec3 first = all.point(0, 0, 0);
+  CHECK(first[0] == Approx(-0.005));
+  CHECK(all.point(101, 0, 3)[0] == Approx(1.005));
+  const LatticeWalk some = lattice_walk(box, 0.01, 4000);
+  CHECK_FALSE(some.exact());
+  CHECK(some.m[2] == 4);  // the thin axis is kept whole
+  CHECK(some.visited() <= 4000);
+  CHECK(some.weight() * some.visited() == Approx(all.points()));
+  // Visited points are lattice points (i + 1/2) d inside the box.
+  for (double i = 0; i < some.m[0]; ++i) {
+    const Vec3 p = some.point(i, 0, 1);
+    CHECK(std::fabs(p[0] / 0.01 - 0.5 - std::round(p[0] / 0.01 - 0.5)) < 1e-9);
+    CHECK(p[0] > -0.01);
+    CHECK(p[0] < 1.01);
+  }
+  // No index overflows for absurd spacings: the walk stays bounded.
+  const LatticeWalk huge = lattice_walk(box, 1e-300, 1e5);
+  CHECK(huge.visited() <= 1e5);
+  CHECK(huge.points() > 1e300);
+}

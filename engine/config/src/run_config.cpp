@@ -174,6 +174,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   if (run["output_interval"]) c.run.output_interval = run["output_interval"].as<double>();
   if (run["checkpoint_interval"]) c.run.checkpoint_interval = run["checkpoint_interval"].as<double>();
   c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
+  if (run["max_memory_gb"]) c.run.max_memory_gb = run["max_memory_gb"].as<double>();
   const std::string progress = run["progress"].as<std::string>();
   c.run.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
 
@@ -210,7 +211,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
   c.pd.contact_damping = r["pd"]["contact_damping"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
-  c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
+  c.pd.max_substeps = r["pd"]["max_substeps"].as<int>();
   c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
 
   const YAML::Node dg = r["diagnostics"];
@@ -248,7 +249,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
     wall.name = w["name"].as<std::string>();
     wall.fluid_region = build_shape(w["fluid_region"]);
     if (w["region"]) wall.region = build_shape(w["region"]);
-    wall.thickness = w["thickness"] ? w["thickness"].as<double>() : c.particles.horizon();
+    wall.thickness_derived = !w["thickness"];
+    wall.thickness = wall.thickness_derived ? c.particles.horizon() : w["thickness"].as<double>();
     c.walls.push_back(std::move(wall));
   }
   return c;
@@ -298,6 +300,35 @@ void emit_material(YAML::Emitter& e, const MaterialSpec& m) {
   e << YAML::EndMap;
 }
 
+// A body whose shape holds no lattice point would only be caught when the engine builds its particles.
+// Certain only when the whole bounding box is scanned (at most kScanPoints points); a body whose box is
+// larger is left to the estimate (tfsi info), which samples it.
+constexpr double kScanPoints = 4e6;
+
+void check_bodies_hold_particles(const RunConfig& c, const YAML::Node& root, const std::string& path) {
+  for (std::size_t b = 0; b < c.bodies.size(); ++b) {
+    const Aabb box = bounding_box(c.bodies[b].shape);
+    const LatticeWalk w = lattice_walk(box, c.particles.spacing, kScanPoints);
+    if (!w.empty() && !w.exact()) continue;
+    bool found = false;
+    for (double i = 0; i < w.m[0] && !found; ++i)
+      for (double j = 0; j < w.m[1] && !found; ++j)
+        for (double k = 0; k < w.m[2] && !found; ++k) found = contains(c.bodies[b].shape, w.point(i, j, k));
+    if (found) continue;
+    const YAML::Mark m = root["bodies"][b]["shape"].Mark();
+    const std::string why =
+        box.empty() ? "its shape is empty (the parts of an intersection do not overlap)"
+                    : "no lattice point (i + 1/2) d_p of its bounding box [" + format_number(box.min[0]) + ", " +
+                          format_number(box.max[0]) + "] x [" + format_number(box.min[1]) + ", " +
+                          format_number(box.max[1]) + "] x [" + format_number(box.min[2]) + ", " +
+                          format_number(box.max[2]) + "] m lies inside it";
+    throw ConfigError(path, m.is_null() ? 1 : m.line + 1, m.is_null() ? 1 : m.column + 1,
+                      "bodies[" + std::to_string(b) + "].shape",
+                      "body '" + c.bodies[b].name + "' holds no particle at particles.spacing = " +
+                          format_number(c.particles.spacing) + " m: " + why);
+  }
+}
+
 }  // namespace
 
 RunConfig parse_run_config(const std::string& yaml_text, const std::string& path) {
@@ -316,7 +347,9 @@ RunConfig parse_run_config(const std::string& yaml_text, const std::string& path
     throw ConfigError(path, line, col, "(syntax)", "YAML syntax error: " + ex.msg);
   }
   const YAML::Node resolved = detail::validate(root, path);
-  return build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+  RunConfig config = build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+  check_bodies_hold_particles(config, root, path);
+  return config;
 }
 
 RunConfig load_run_config(const std::string& path) {
@@ -344,6 +377,7 @@ std::string resolved_yaml(const RunConfig& c) {
   if (c.run.output_interval) emit_num(e, "output_interval", *c.run.output_interval);
   if (c.run.checkpoint_interval) emit_num(e, "checkpoint_interval", *c.run.checkpoint_interval);
   e << YAML::Key << "checkpoint_keep" << YAML::Value << c.run.checkpoint_keep;
+  if (c.run.max_memory_gb) emit_num(e, "max_memory_gb", *c.run.max_memory_gb);
   e << YAML::Key << "progress" << YAML::Value << to_string(c.run.progress);
   e << YAML::EndMap;
 

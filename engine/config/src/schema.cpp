@@ -14,12 +14,15 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace tfsi::config::detail {
 
 namespace {
 
 const char* const kNamePattern = "[A-Za-z0-9_.-]+";
+// Integer keys are read into an int: every one is declared with a range inside [kIntMin, kIntMax].
+constexpr double kIntMax = 2147483647.0, kIntMin = -2147483648.0;
 
 Entry key(std::string section, std::string name, ValueType type) {
   Entry e;
@@ -72,6 +75,7 @@ std::vector<Entry> declare() {
   add(key("run", "output_interval", VT::Number).optional("the OpenFOAM case's write interval (filled in by the engine)").gt(0).in("s").doc_("Simulated time between particle outputs."));
   add(key("run", "checkpoint_interval", VT::Number).optional("every OpenFOAM write time").ge(0).in("s").doc_("Simulated time between engine checkpoints (HDF5, <output_dir>/checkpoints/), taken at the first OpenFOAM write time at or after each interval so that the fluid's fields and the engine's state are of the same instant; 0: none. Restart with `tfsi run --restart` (docs/checkpoint.md)."));
   add(key("run", "checkpoint_keep", VT::Integer).def("2").ge(1).le(1000000).doc_("Number of most recent checkpoints kept; older ones are deleted."));
+  add(key("run", "max_memory_gb", VT::Number).optional("the memory available on the machine running tfsi (MemAvailable of /proc/meminfo)").gt(0).le(1e6).in("GB").doc_("Limit of the engine's estimated memory, summed over its ranks (GB = 1e9 bytes): `tfsi run` and `tfsi check` refuse a config whose estimate (`tfsi info`) exceeds it, before anything is allocated, and name the spacing that would fit."));
   add(key("run", "progress", VT::String).def("auto").one_of({"auto", "tty", "plain", "off"}).doc_("Progress display: auto (tty when stdout is a terminal, else plain), tty (live line), plain (log lines), off."));
 
   add(key("coupling", "timeout_s", VT::Number).def("600").gt(0).le(1e6).in("s").doc_("How long one side waits for the other before aborting the whole job."));
@@ -118,7 +122,7 @@ std::vector<Entry> declare() {
   add(key("walls[]", "fluid_region", VT::Shape).required().doc_("The fluid side of the wall, e.g. the inside of a tube as a cylinder: anchors are the lattice points outside this shape within `thickness` of a lattice point inside it."));
   add(key("walls[]", "region", VT::Shape).optional("the whole wall").doc_("Anchors are made only inside this shape (e.g. near the clot, to save memory; bodies leaving it no longer collide with the wall)."));
   add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid_region."));
-  add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
+  add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).le(kIntMax).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
   add(key("pd", "stabilisation_scale", VT::Number).def("0.333").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's, which stiffens bending about 2x when the horizon is a large fraction of a body's thickness (PD cantilever 6.0 mm vs Timoshenko 13.8 mm); 1/3, the default, gives the elastic beam of Section 3.5 within 1 % of the references and still suppresses the zero-energy modes (docs/pd.md, 'Stabilisation and bending')."));
   add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
@@ -300,6 +304,7 @@ YAML::Node validate_value(const Entry& e, const YAML::Node& v, const std::string
       if (e.range && !in_range(x, *e.range)) {
         fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
       }
+      if (e.type == VT::Integer) return YAML::Node(std::to_string(static_cast<long long>(x)));
       return YAML::Node(format_number(x));
     }
     case VT::String: {
@@ -438,8 +443,18 @@ std::string Entry::child_section() const {
   }
 }
 
+// The declarations' own invariants: an Integer key without a range inside int would wrap when read.
+static std::vector<Entry> checked(std::vector<Entry> s) {
+  for (const Entry& e : s) {
+    if (e.type != VT::Integer) continue;
+    if (!e.range || !e.range->has_lo || !e.range->has_hi || e.range->lo < kIntMin || e.range->hi > kIntMax)
+      throw std::logic_error("schema: integer key " + e.section + "." + e.name + " needs a range inside int");
+  }
+  return s;
+}
+
 const std::vector<Entry>& entries() {
-  static const std::vector<Entry> s = declare();
+  static const std::vector<Entry> s = checked(declare());
   return s;
 }
 

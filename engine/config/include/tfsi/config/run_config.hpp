@@ -60,6 +60,24 @@ bool contains(const ShapeSpec& shape, const Vec3& p);
 // intersection of the children's boxes, for union their hull).
 Aabb bounding_box(const ShapeSpec& shape);
 
+// The particle lattice points (i + 1/2) d of a box, indexed as make_rigid_cloud indexes them. The walk
+// visits all of them when there are at most max_points; otherwise the axes with the fewest points are
+// kept whole (as far as max_points allows) and the others visited at evenly spread lattice points, each
+// visited point standing for weight() lattice points. All counts are doubles: no index can overflow.
+struct LatticeWalk {
+  double spacing = 0;
+  double lo[3] = {0, 0, 0};  // first lattice index per axis
+  double n[3] = {0, 0, 0};   // lattice points per axis
+  double m[3] = {0, 0, 0};   // points visited per axis, 1 <= m <= n (all 0 for an empty box)
+  bool empty() const { return n[0] * n[1] * n[2] == 0; }
+  bool exact() const { return m[0] == n[0] && m[1] == n[1] && m[2] == n[2]; }
+  double points() const { return n[0] * n[1] * n[2]; }
+  double visited() const { return m[0] * m[1] * m[2]; }
+  double weight() const { return empty() ? 0.0 : points() / visited(); }
+  Vec3 point(double j0, double j1, double j2) const;  // the visited point (j0, j1, j2), 0 <= j_k < m_k
+};
+LatticeWalk lattice_walk(const Aabb& box, double spacing, double max_points);
+
 // Prescribed rigid-body velocity law v(t) = velocity + amplitude * cos(2 pi frequency t + phase).
 struct MotionSpec {
   Vec3 velocity{};   // m/s
@@ -103,6 +121,7 @@ struct WallSpec {
   ShapeSpec fluid_region;
   std::optional<ShapeSpec> region;  // anchors only inside (unset: everywhere)
   double thickness = 0;             // m; resolved (the horizon when not given)
+  bool thickness_derived = false;   // true when the default rule filled it in
 };
 
 struct RunSection {
@@ -112,6 +131,7 @@ struct RunSection {
   ProgressMode progress = ProgressMode::Auto;
   std::optional<double> checkpoint_interval;  // s; unset: every OpenFOAM write time; 0: no checkpoints
   int checkpoint_keep = 2;
+  std::optional<double> max_memory_gb;  // GB; unset: the machine's available memory (decided by the caller)
 };
 
 // coupling.internal_fluid: the inertia of the fluid inside a body, rho_f (v^n - v^(n-1)) / dt per unit volume,
