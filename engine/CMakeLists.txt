@@ -6,7 +6,7 @@ add_subdirectory(pd_mpi)
 
 # The engine executable: orchestrates config, coupling, particles and output.
 add_library(tfsi_engine_core STATIC src/rigid_cloud.cpp src/wall_anchors.cpp src/pmesh_transfer.cpp src/pd_material.cpp src/rigid_projection.cpp
-            src/coupled_run.cpp)
+            src/coupled_run.cpp src/estimate.cpp src/inspect.cpp)
 target_include_directories(tfsi_engine_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tfsi_engine_core PUBLIC tfsi_config tfsi_output tfsi_coupling tfsi_interp tfsi_pd tfsi_pd_mpi PRIVATE tfsi_warnings)
 

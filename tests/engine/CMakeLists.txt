@@ -60,3 +60,9 @@ add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
 target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.wall_anchors COMMAND test_engine_wall_anchors)
 set_tests_properties(engine.wall_anchors PROPERTIES LABELS engine)
+
+# --- size and memory estimate before anything is built (engine core) -------------------------------------
+add_executable(test_engine_estimate test_estimate.cpp)
+target_link_libraries(test_engine_estimate PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.estimate COMMAND test_engine_estimate)
+set_tests_properties(engine.estimate PROPERTIES LABELS engine)
