@@ -15,7 +15,9 @@ target_compile_definitions(tfsi-engine PRIVATE TFSI_VERSION="${PROJECT_VERSION}"
 target_link_libraries(tfsi-engine PRIVATE tfsi_engine_core tfsi_warnings)
 set_target_properties(tfsi-engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# The launcher, bin/tfsi (run, check): hides the MPMD launch details.
+# The launcher, bin/tfsi (run, check, info, prepare, post), and its helpers: hides the MPMD launch details.
 configure_file(launcher/tfsi.in ${CMAKE_BINARY_DIR}/bin/tfsi COPYONLY)
 file(CHMOD ${CMAKE_BINARY_DIR}/bin/tfsi PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
-configure_file(launcher/tfsi_post.py ${CMAKE_BINARY_DIR}/bin/tfsi_post.py COPYONLY)
+foreach(helper tfsi_post.py tfsi_case.py tfsi_restart.py)
+  configure_file(launcher/${helper} ${CMAKE_BINARY_DIR}/bin/${helper} COPYONLY)
+endforeach()

@@ -86,9 +86,25 @@ Aabb anchor_box(const config::WallSpec& w) {
   return box;
 }
 
-bool in_box(const Aabb& b, const Vec3& p) {
+// Boundary included, to round-off: box faces often fall on lattice points.
+bool in_box(const Aabb& b, const Vec3& p, double tol) {
   for (int k = 0; k < 3; ++k)
-    if (p[k] < b.min[k] || p[k] > b.max[k]) return false;
+    if (p[k] < b.min[k] - tol || p[k] > b.max[k] + tol) return false;
+  return true;
+}
+
+// A voxel is kept by the pMesh when its fluid fraction (from the cells' bounding boxes) is at least 1/2; at a
+// curved wall that holds for voxels wholly inside the fluid, not for those the wall cuts: the centres of all six
+// faces of the voxel at p must lie in a wall's fluid region.
+bool voxel_in_fluid(const std::vector<config::WallSpec>& walls, const Vec3& p, double d) {
+  if (walls.empty()) return true;
+  for (int k = 0; k < 3; ++k)
+    for (double side : {-0.5, 0.5}) {
+      Vec3 q = p;
+      q[k] += side * d;
+      if (std::none_of(walls.begin(), walls.end(), [&](const auto& w) { return config::contains(w.fluid_region, q); }))
+        return false;
+    }
   return true;
 }
 
@@ -175,7 +191,7 @@ SceneEstimate estimate_scene(const config::RunConfig& cfg, const EstimateOptions
 
   // pMesh voxels: lattice points of the active boxes (particle cuboids grown by the margin, and by half a
   // cell: the exchanged cells are whole cells overlapping a box) that lie in the fluid: inside the domain's
-  // box when known, and inside a wall's fluid region when there are walls.
+  // box when known, and wholly inside a wall's fluid region when there are walls.
   const double h = opt.cell_size > 0 ? opt.cell_size : d;
   const double grow = 0.5 * d + cfg.coupling.active_margin + 0.5 * h;
   std::vector<Aabb> active;
@@ -199,11 +215,8 @@ SceneEstimate estimate_scene(const config::RunConfig& cfg, const EstimateOptions
   }
   if (!active.empty()) {
     s.voxels = walk_sum(all, d, opt.scan_points, s.exact, [&](const Vec3& p) {
-      if (std::none_of(active.begin(), active.end(), [&](const Aabb& a) { return in_box(a, p); })) return 0.0;
-      if (cfg.walls.empty()) return 1.0;
-      for (const auto& w : cfg.walls)
-        if (config::contains(w.fluid_region, p)) return 1.0;
-      return 0.0;
+      if (std::none_of(active.begin(), active.end(), [&](const Aabb& a) { return in_box(a, p, 1e-6 * d); })) return 0.0;
+      return voxel_in_fluid(cfg.walls, p, d) ? 1.0 : 0.0;
     });
   }
   s.cells = s.voxels * std::pow(d / h, 3);
@@ -214,7 +227,7 @@ SceneEstimate estimate_scene(const config::RunConfig& cfg, const EstimateOptions
 // push_back growth (x 1.5 on average, up to 2) where they grow so. kFixed is the engine's resident size
 // with no scene (MPI, HDF5, the libraries), measured on the skeleton case.
 namespace bytes {
-constexpr double kFixed = 60e6;
+constexpr double kFixed = 30e6;
 // Every rank, per particle of the scene: make_rigid_cloud (id, body, x0 grown; x, v), the copies split into
 // rigid and deformable, and for deformable ones the global positions of pd_mpi and the output gathers.
 constexpr double kGlobalParticle = 120, kGlobalRigid = 120, kGlobalDeformable = 200;
@@ -223,7 +236,7 @@ constexpr double kGlobalParticle = 120, kGlobalRigid = 120, kGlobalDeformable = 
 constexpr double kLocalRigid = 340, kLocalDeformable = 1100;
 // Per bond (neighbour int32, w V, 1/|xi|, mu; the neighbour list grown), and rank 0's gathered checkpoint
 // copy (global neighbour id and factor).
-constexpr double kBond = 32, kBondCheckpoint = 32;
+constexpr double kBond = 40, kBondCheckpoint = 48;
 // Per anchor, on every rank (position, volume, collision cell list, the builder's copies); per adhesive
 // bond as per bond; per lattice point flagged while building the anchors (1 byte).
 constexpr double kAnchor = 100, kAdhesiveBond = 32, kAnchorScan = 1;

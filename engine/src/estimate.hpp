@@ -7,7 +7,7 @@
 // that are deformable particles (as pd::Model); anchors and adhesive bonds: as make_wall_anchors and
 // pd::Model::add_anchors; pMesh voxels: the lattice points of the bodies' active boxes (grown by
 // coupling.active_margin and by half a fluid cell, the cells' overhang) inside the fluid: the mesh's
-// bounding box when given (EstimateOptions::domain) and the walls' fluid regions when there are walls.
+// bounding box when given (EstimateOptions::domain), and wholly inside the walls' fluid regions when there are walls.
 #pragma once
 
 #include "tfsi/config/run_config.hpp"

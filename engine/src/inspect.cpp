@@ -84,7 +84,7 @@ void print_warnings(const config::RunConfig& cfg, const SceneEstimate& s) {
 bool parse_inspect_args(const std::vector<std::string>& args, InspectArgs& out) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if ((a == "-m" || a == "--run-dir" || a == "--domain") && i + 1 >= args.size()) {
+    if ((a == "-m" || a == "--run-dir" || a == "--domain" || a == "--cell-size") && i + 1 >= args.size()) {
       std::fprintf(stderr, "tfsi-engine: %s needs a value\n", a.c_str());
       return false;
     }
@@ -108,6 +108,13 @@ bool parse_inspect_args(const std::vector<std::string>& args, InspectArgs& out) 
         return false;
       }
       out.domain = b;
+    } else if (a == "--cell-size") {
+      char* end = nullptr;
+      out.cell_size = std::strtod(args[++i].c_str(), &end);
+      if (*end != '\0' || !(out.cell_size > 0)) {
+        std::fprintf(stderr, "tfsi-engine: --cell-size needs a positive length (got '%s')\n", args[i].c_str());
+        return false;
+      }
     } else if (out.config.empty() && !a.empty() && a[0] != '-') {
       out.config = a;
     } else {
@@ -130,6 +137,7 @@ int check_command(const InspectArgs& a) {
   EstimateOptions opt;
   opt.engine_ranks = a.engine_ranks;
   opt.domain = a.domain;
+  opt.cell_size = a.cell_size;
   const SceneEstimate s = estimate_scene(cfg, opt);
   const MemoryEstimate mem = estimate_memory(s, a.engine_ranks);
   const Limit limit = memory_limit(cfg);
@@ -166,6 +174,7 @@ int info_command(const InspectArgs& a) {
   EstimateOptions opt;
   opt.engine_ranks = a.engine_ranks;
   opt.domain = a.domain;
+  opt.cell_size = a.cell_size;
   const SceneEstimate s = estimate_scene(cfg, opt);
   const MemoryEstimate mem = estimate_memory(s, a.engine_ranks);
   std::printf("run '%s' (%s)\n  d_p = %g m, horizon %g m (%g d_p), fluid rho = %g kg/m^3\n", cfg.run.name.c_str(),
@@ -184,9 +193,11 @@ int info_command(const InspectArgs& a) {
   std::printf("    bonds            %s (complete family: %.0f)\n", count(s.bonds, s.exact).c_str(), s.family_size);
   std::printf("    wall anchors     %s, adhesive bonds %s\n", count(s.anchors, s.exact).c_str(),
               count(s.adhesive_bonds, s.exact).c_str());
-  std::printf("    pMesh voxels     %s over about %s exchanged cells (cells of d_p assumed; the cells within %g m of a "
-              "body are exchanged, coupling.active_margin)\n",
-              count(s.voxels, s.exact).c_str(), count(s.cells, false).c_str(), cfg.coupling.active_margin);
+  std::printf("    pMesh voxels     %s over about %s exchanged cells (cells of d_p unless the mesh is known, within %g m of a body: "
+              "coupling.active_margin; %s)\n",
+              count(s.voxels, s.exact).c_str(), count(s.cells, false).c_str(), cfg.coupling.active_margin,
+              a.domain ? "inside the mesh's bounding box" : "no case given: the fluid is taken to fill them");
+  if (a.cell_size > 0) std::printf("                     (mean cell size of the mesh: %g m)\n", a.cell_size);
   std::printf("    engine memory    %s per rank (rank 0), %s on %d rank(s); %s of it on every rank\n",
               gb(mem.per_rank).c_str(), gb(mem.total).c_str(), a.engine_ranks, gb(mem.replicated).c_str());
   const Limit limit = memory_limit(cfg);

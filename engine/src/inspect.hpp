@@ -9,12 +9,14 @@
 
 namespace tfsi::engine {
 
-// Options shared by check, info and paths: CONFIG [-m M] [--run-dir DIR] [--domain X0,Y0,Z0,X1,Y1,Z1].
+// Options shared by check, info and paths: CONFIG [-m M] [--run-dir DIR] [--domain X0,Y0,Z0,X1,Y1,Z1]
+// [--cell-size H].
 struct InspectArgs {
   std::string config;
   int engine_ranks = 1;
   std::string run_dir;  // as tfsi run places the config: DIR/<config file name>; empty: where it is
   std::optional<config::Aabb> domain;  // the fluid mesh's bounding box, when the caller knows the case
+  double cell_size = 0;                // its mean cell size (0: unknown, d_p is assumed)
 };
 // Parses the arguments after the command word; returns false (and prints why) on a bad one.
 bool parse_inspect_args(const std::vector<std::string>& args, InspectArgs& out);
