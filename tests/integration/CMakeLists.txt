@@ -78,3 +78,14 @@ foreach(case IN ITEMS "detached;1e3" "attached;200e3")
 endforeach()
 add_subdirectory(sphere)
 add_subdirectory(beam)
+
+# Issue 18: the launcher as users and schedulers drive it (force safety, option errors, SIGINT / SIGTERM, restart,
+# naming, the memory limit, cases that are not pimpleFoam cases), and the size estimate against the engine's counts.
+foreach(scenario force arguments signals restart naming memory case)
+  add_test(NAME integration.launcher.${scenario}
+           COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.py --tfsi ${tfsi} --work ${work}/launcher ${scenario})
+  set_tests_properties(integration.launcher.${scenario} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+endforeach()
+add_test(NAME integration.estimate.counts
+         COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/estimate_test.py --tfsi ${tfsi} --work ${work}/estimate)
+set_tests_properties(integration.estimate.counts PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

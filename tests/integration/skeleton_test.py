@@ -460,9 +460,14 @@ def scenario_kill(tfsi, work, who):
     proc = subprocess.Popen([tfsi, "run", "-n", "2", "-m", "2", "-o", out, "--timeout", "120", case, CONFIG],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     sid = str(proc.pid)
+    job_sid = []  # tfsi runs the MPI job in a session of its own (that of its mpirun)
 
     def session(prog):
-        return subprocess.run(["pgrep", "-s", sid, "-x", prog], capture_output=True, text=True).stdout.split()
+        if not job_sid:
+            job_sid.extend(subprocess.run(["pgrep", "-P", sid, "-x", "mpirun"], capture_output=True,
+                                          text=True).stdout.split())
+        return [p for s in [sid] + job_sid
+                for p in subprocess.run(["pgrep", "-s", s, "-x", prog], capture_output=True, text=True).stdout.split()]
 
     # Wait until the coupled loop is running past the first checkpoint (t = 0.1 s, the first OpenFOAM write
     # time: a complete *.h5 in the checkpoint folder, and the coupling log grown beyond it), then kill one
@@ -514,7 +519,8 @@ def scenario_kill(tfsi, work, who):
             break
         time.sleep(0.2)
     check(not left, f"no process of either program is left 10 s after the kill ({left})")
-    subprocess.run(["pkill", "-9", "-s", sid])
+    for s in [sid] + job_sid:
+        subprocess.run(["pkill", "-9", "-s", s])
 
 
 def scenario_badconfig(tfsi, work):
