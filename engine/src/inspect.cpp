@@ -49,7 +49,7 @@ std::string count(double n, bool exact) {
 
 std::string gb(double bytes) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, bytes < 1e8 ? "%.3f GB" : "%.2f GB", bytes / 1e9);
+  std::snprintf(buf, sizeof buf, bytes < 1e8 ? "%.3f GB" : bytes < 1e13 ? "%.2f GB" : "%.3g GB", bytes / 1e9);
   return buf;
 }
 
