@@ -82,3 +82,9 @@ target_link_libraries(tobin_stl_compare PRIVATE tfsi_engine_core tfsi_warnings)
 add_test(NAME engine.tobin_stl COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/benchmarks/tobin/clot_stl.py
          --out ${CMAKE_CURRENT_BINARY_DIR}/tobin_stl --compare $<TARGET_FILE:tobin_stl_compare>)
 set_tests_properties(engine.tobin_stl PROPERTIES LABELS engine TIMEOUT 300)
+
+# --- size and memory estimate before anything is built (engine core) -------------------------------------
+add_executable(test_engine_estimate test_estimate.cpp)
+target_link_libraries(test_engine_estimate PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.estimate COMMAND test_engine_estimate)
+set_tests_properties(engine.estimate PROPERTIES LABELS engine)

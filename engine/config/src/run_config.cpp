@@ -195,6 +195,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   if (run["output_interval"]) c.run.output_interval = run["output_interval"].as<double>();
   if (run["checkpoint_interval"]) c.run.checkpoint_interval = run["checkpoint_interval"].as<double>();
   c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
+  if (run["max_memory_gb"]) c.run.max_memory_gb = run["max_memory_gb"].as<double>();
   const std::string progress = run["progress"].as<std::string>();
   c.run.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
   c.run.stop_when = from_name(run["stop_when"].as<std::string>(), {StopWhen::EndTime, StopWhen::BodiesLeft});
@@ -234,7 +235,7 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
   c.pd.contact_damping = r["pd"]["contact_damping"].as<double>();
   c.pd.stability = r["pd"]["stability"].as<double>();
-  c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
+  c.pd.max_substeps = r["pd"]["max_substeps"].as<int>();
   c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
 
   const YAML::Node dg = r["diagnostics"];
@@ -272,7 +273,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
     wall.name = w["name"].as<std::string>();
     wall.fluid_region = build_shape(w["fluid_region"]);
     if (w["region"]) wall.region = build_shape(w["region"]);
-    wall.thickness = w["thickness"] ? w["thickness"].as<double>() : c.particles.horizon();
+    wall.thickness_derived = !w["thickness"];
+    wall.thickness = wall.thickness_derived ? c.particles.horizon() : w["thickness"].as<double>();
     c.walls.push_back(std::move(wall));
   }
   return c;
@@ -333,24 +335,31 @@ void emit_material(YAML::Emitter& e, const MaterialSpec& m) {
   e << YAML::EndMap;
 }
 
-// A body made from a surface that encloses no lattice point (a surface in mm read without scale: 1e-3, or
-// smaller than d_p) would silently vanish from the run.
-void check_surface_bodies_hold_particles(const RunConfig& c, const YAML::Node& root, const std::string& path) {
-  for (std::size_t i = 0; i < c.bodies.size(); ++i) {
-    const ShapeSpec& s = c.bodies[i].shape;
-    if (!has_surface(s) || geometry::holds_lattice_point(to_shape(s), c.particles.spacing)) continue;
-    const Aabb b = bounding_box(s);
-    const YAML::Mark m = root["bodies"][i]["shape"].Mark();
-    std::string extent;
-    for (int k = 0; k < 3; ++k) {
-      char e[32];
-      std::snprintf(e, sizeof e, "%s%.3g", k ? " x " : "", b.max[k] - b.min[k]);
-      extent += e;
-    }
-    throw ConfigError(path, m.line + 1, m.column + 1, "bodies[" + std::to_string(i) + "].shape",
-                      "the body holds no particle: no lattice point of spacing " +
-                          format_number(c.particles.spacing) + " m lies inside its shape (extent " + extent +
-                          " m; a surface in mm needs scale: 1e-3)");
+// A body whose shape holds no lattice point would only be caught when the engine builds its particles (a surface
+// in mm read without scale: 1e-3 shrinks to nothing, an intersection of disjoint parts is empty). Certain only when
+// the whole bounding box is scanned (at most kScanPoints points); a body whose box is larger is left to the
+// estimate (tfsi info), which samples it.
+constexpr double kScanPoints = 4e6;
+
+void check_bodies_hold_particles(const RunConfig& c, const YAML::Node& root, const std::string& path) {
+  for (std::size_t b = 0; b < c.bodies.size(); ++b) {
+    const ShapeSpec& shape = c.bodies[b].shape;
+    const Aabb box = bounding_box(shape);
+    const LatticeWalk w = lattice_walk(box, c.particles.spacing, kScanPoints);
+    if (!w.empty() && !w.exact()) continue;
+    if (!box.empty() && geometry::holds_lattice_point(to_shape(shape), c.particles.spacing)) continue;
+    const YAML::Mark m = root["bodies"][b]["shape"].Mark();
+    const std::string why =
+        box.empty() ? "its shape is empty (the parts of an intersection do not overlap)"
+                    : "no lattice point (i + 1/2) d_p of its bounding box [" + format_number(box.min[0]) + ", " +
+                          format_number(box.max[0]) + "] x [" + format_number(box.min[1]) + ", " +
+                          format_number(box.max[1]) + "] x [" + format_number(box.min[2]) + ", " +
+                          format_number(box.max[2]) + "] m lies inside it" +
+                          (has_surface(shape) ? " (a surface in mm needs scale: 1e-3)" : "");
+    throw ConfigError(path, m.is_null() ? 1 : m.line + 1, m.is_null() ? 1 : m.column + 1,
+                      "bodies[" + std::to_string(b) + "].shape",
+                      "body '" + c.bodies[b].name + "' holds no particle at particles.spacing = " +
+                          format_number(c.particles.spacing) + " m: " + why);
   }
 }
 
@@ -372,10 +381,10 @@ RunConfig parse_run_config(const std::string& yaml_text, const std::string& path
     throw ConfigError(path, line, col, "(syntax)", "YAML syntax error: " + ex.msg);
   }
   const YAML::Node resolved = detail::validate(root, path);
-  RunConfig c = build(resolved, fs::absolute(fs::path(path)).lexically_normal());
+  RunConfig config = build(resolved, fs::absolute(fs::path(path)).lexically_normal());
   detail::forget_surfaces();
-  check_surface_bodies_hold_particles(c, root, path);
-  return c;
+  check_bodies_hold_particles(config, root, path);
+  return config;
 }
 
 RunConfig load_run_config(const std::string& path) {
@@ -403,6 +412,7 @@ std::string resolved_yaml(const RunConfig& c) {
   if (c.run.output_interval) emit_num(e, "output_interval", *c.run.output_interval);
   if (c.run.checkpoint_interval) emit_num(e, "checkpoint_interval", *c.run.checkpoint_interval);
   e << YAML::Key << "checkpoint_keep" << YAML::Value << c.run.checkpoint_keep;
+  if (c.run.max_memory_gb) emit_num(e, "max_memory_gb", *c.run.max_memory_gb);
   e << YAML::Key << "progress" << YAML::Value << to_string(c.run.progress);
   e << YAML::Key << "stop_when" << YAML::Value << to_string(c.run.stop_when);
   if (!c.run.exit_patches.empty()) e << YAML::Key << "exit_patches" << YAML::Value << YAML::Flow << c.run.exit_patches;
