@@ -9,7 +9,7 @@ add_library(tfsi_engine_core STATIC
   src/rigid_cloud.cpp src/wall_anchors.cpp src/pmesh_transfer.cpp src/pd_material.cpp src/rigid_projection.cpp
   src/scene.cpp src/fluid_link.cpp src/fluid_force.cpp src/guards.cpp src/detachment.cpp src/particle_output.cpp
   src/engine_checkpoint.cpp src/run_log.cpp src/domain_exits.cpp src/scene_check.cpp src/estimate.cpp
-  src/inspect.cpp src/coupled_run.cpp)
+  src/inspect.cpp src/interrupt.cpp src/coupled_run.cpp)
 target_include_directories(tfsi_engine_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tfsi_engine_core PUBLIC tfsi_config tfsi_output tfsi_coupling tfsi_interp tfsi_pd tfsi_pd_mpi PRIVATE tfsi_warnings)
 

@@ -9,6 +9,7 @@
 #include "fluid_force.hpp"
 #include "fluid_link.hpp"
 #include "guards.hpp"
+#include "interrupt.hpp"
 #include "particle_output.hpp"
 #include "pmesh_transfer.hpp"
 #include "rigid_cloud.hpp"
@@ -75,8 +76,10 @@ class CoupledRun {
     start();
     while (true) {
       Step s = receive_fluid();                     // the fluid's velocity at t (or its stop)
+      check_interrupt(s);                           // SIGINT / SIGTERM: ask the fluid to write and stop
       if (s.fluid.write_time > 0) checkpoint_if_due(s);  // OpenFOAM wrote t: a restart point of the job
       if (s.stop) return finish(s);
+      check_time_step(s);
       check_domain(s);                              // every free particle still on the fluid mesh, or exited
       fluid_force(s);                               // I_f->s = F' o F (41) at the particles, (32)
       log_step(s);
@@ -95,6 +98,7 @@ class CoupledRun {
   // ---- stages ---------------------------------------------------------------------------------------
 
   void start() {
+    install_interrupt_handlers();
     handshake();
     exit_boundary_ = ExitBoundary(link_.receive_boundary(), cfg_);
     scene_ = std::make_unique<Scene>(cfg_, app_, hello_.start_time);
@@ -211,10 +215,13 @@ class CoupledRun {
   // region, when the stencil is current, and before the force (32) so that particles gone feel none.
   void check_domain(const Step& s) {
     CostSplit::Clock clock(cost_);
-    if (!scene_->pd()) return;
+    const bool first = s.index == first_step_;
+    if (scene_->all_static() && !first) return;  // nothing moves
     const SolidView& solid = scene_->solid();
     coverage_.resize(solid.size());
     transfer_.coverage(solid.x.data(), solid.size(), coverage_.data());
+    check_rigid_bodies(s, first);
+    if (!scene_->pd()) return;
     const std::vector<std::size_t> lost =
         lost_particles(*scene_, coverage_, [this](const double* x) { return inside_some_cell(x); });
     std::optional<GuardFailure> failure;
@@ -245,6 +252,43 @@ class CoupledRun {
     }
     record_exits(left_now, s.fluid.time);
     clock.lap(CostSplit::other);
+  }
+
+  // Static and prescribed bodies: on the fluid mesh at the start and not filling all of it, and prescribed ones
+  // staying on it (their motion could carry them out, where they would force nothing while reporting a force).
+  void check_rigid_bodies(const Step& s, bool first) {
+    const SolidView& solid = scene_->solid();
+    const std::size_t nb = cfg_.bodies.size();
+    std::vector<double> mine(nb, 0.0), covered(nb, 0.0);
+    for (std::size_t k = 0; k < scene_->rigid_count(); ++k) mine[static_cast<std::size_t>(solid.body[k])] += coverage_[k];
+    MPI_Allreduce(mine.data(), covered.data(), static_cast<int>(nb), MPI_DOUBLE, MPI_SUM, app_);
+    const double vp = std::pow(cfg_.particles.spacing, 3);
+    std::optional<GuardFailure> failure;
+    for (std::size_t b = 0; b < nb && !failure; ++b) {
+      const config::BodySpec& body = cfg_.bodies[b];
+      if (body.kind == config::BodyKind::Deformable || (!first && body.kind == config::BodyKind::Static)) continue;
+      const config::Aabb box = config::bounding_box(body.shape);
+      char buf[640];
+      if (covered[b] <= 0.0) {
+        std::snprintf(buf, sizeof buf,
+                      first ? "%s body '%s' overlaps no fluid cell at the start (t = %.9g s): its shape [%g, %g] x [%g, "
+                              "%g] x [%g, %g] m lies outside the fluid mesh; check the shape against the mesh (tfsi check "
+                              "CASE CONFIG)"
+                            : "%s body '%s' has left the fluid mesh at t = %.9g s (its shape at the start: [%g, %g] x "
+                              "[%g, %g] x [%g, %g] m): bodies[].motion carries it out; shorten the run or change the "
+                              "motion",
+                      config::to_string(body.kind).c_str(), body.name.c_str(), s.fluid.time, box.min[0], box.max[0],
+                      box.min[1], box.max[1], box.min[2], box.max[2]);
+        failure = GuardFailure{buf, 7};
+      } else if (first && covered[b] * vp >= 0.999 * totals_.volume) {
+        std::snprintf(buf, sizeof buf,
+                      "%s body '%s' fills the whole fluid domain (%.4g of the mesh's %.4g m^3): no fluid is left to "
+                      "flow; check its shape against the mesh",
+                      config::to_string(body.kind).c_str(), body.name.c_str(), covered[b] * vp, totals_.volume);
+        failure = GuardFailure{buf, 7};
+      }
+    }
+    fail_collectively(failure, s.fluid.time, s.index);
   }
 
   void log_step(const Step& s) {
@@ -342,8 +386,39 @@ class CoupledRun {
       print_cost(cost_, step_ - first_step_);
       std::printf("[tfsi engine] stop received at t = %g s after %ld steps; output in %s\n", s.fluid.time, step_,
                   cfg_.run.output_dir.c_str());
+      if (interrupted_)
+        std::printf("[tfsi engine] the run was interrupted by %s at t = %g s; it can be continued with "
+                    "tfsi run --restart\n", signal_name(interrupted_), s.fluid.time);
     }
-    return 0;
+    return interrupted_ ? 128 + interrupted_ : 0;
+  }
+
+  // SIGINT or SIGTERM on any engine rank (collective): the fluid is asked to end after its next step, which it
+  // writes; the stop then carries OpenFOAM's write flag, and the engine checkpoints that instant whatever the
+  // schedule. A static scene, whose steps the engine does not answer, cannot be asked: it ends when killed.
+  void check_interrupt(const Step& s) {
+    int mine = interrupt_signal(), any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, app_);
+    if (!any || interrupted_) return;
+    interrupted_ = any;
+    if (!stop_requested_) stopped_by_ = signal_name(any);
+    stop_requested_ = true;
+    if (rank_ == 0)
+      std::printf("[tfsi engine] %s received at t = %g s: the fluid is asked to write and stop after its next step; "
+                  "a final checkpoint follows\n", signal_name(any), s.fluid.time);
+    std::fflush(stdout);
+  }
+
+  // The protocol's fixed step: the reaction force, the drag of (32) and the checkpoint times assume the step the
+  // fluid announced (a deltaT edited while running, or adjustTimeStep, would break them).
+  void check_time_step(const Step& s) {
+    if (std::fabs(s.fluid.dt - hello_.dt) <= 1e-9 * hello_.dt) return;
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "the fluid's time step changed from %.9g s to %.9g s at t = %.9g s (adjustTimeStep, or deltaT edited "
+                  "while the case runs): the coupling needs a fixed step; set adjustTimeStep no and keep deltaT",
+                  hello_.dt, s.fluid.dt, s.fluid.time);
+    fail_collectively(GuardFailure{buf, 3}, s.fluid.time, s.index);
   }
 
   // ---- helpers ----------------------------------------------------------------------------------------
@@ -406,6 +481,12 @@ class CoupledRun {
 
   void checkpoint_if_due(const Step& s) {
     const double t = s.fluid.time;
+    const bool disabled = cfg_.run.checkpoint_interval && *cfg_.run.checkpoint_interval <= 0;
+    if (s.stop && interrupted_ && !disabled) {  // the final checkpoint of an interrupted run, when the fluid wrote
+      EngineScalars scalars = scalars_now();
+      checkpoints_->write(t, s.index, state(scalars));
+      return;
+    }
     const double interval = cfg_.run.checkpoint_interval ? *cfg_.run.checkpoint_interval : 0.0;
     if (cfg_.run.checkpoint_interval && interval <= 0) return;  // checkpoint_interval: 0 = none
     const double tol = 1e-9 * std::max(1.0, std::fabs(t));
@@ -629,7 +710,8 @@ class CoupledRun {
   std::vector<ExitRecord> exits_;      // this rank's particles that left the fluid domain
   std::vector<long> left_;             // per body: particles gone (all ranks)
   bool any_exits_ = false;
-  bool stop_requested_ = false;        // run.stop_when bodies_left: asked the fluid to end the run
+  bool stop_requested_ = false;        // asked the fluid to end the run (bodies_left, or a signal)
+  int interrupted_ = 0;                // SIGINT / SIGTERM received (all ranks agree)
   std::string stopped_by_ = "end_time";
   std::vector<double> coverage_;       // pMesh coverage of the coupled particles
   int last_substeps_ = 0;

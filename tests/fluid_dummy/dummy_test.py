@@ -21,7 +21,11 @@ Scenarios (one per ctest test):
               outputs before the end equal a run to the end time bit for bit, and a restart taken while the block
               was leaving continues it bit for bit;
   wall        the same block pushed through a wall instead (an outlet elsewhere): the job fails (exit 7) naming
-              the particle.
+              the particle;
+  bodies      a static body outside the mesh, one filling it, a prescribed body that moves out of it (exit 7),
+              and a fluid whose time step changes (exit 3): each refused with a message that names it;
+  interrupt   SIGTERM to the engine mid-run: the fluid is asked to write and stop, the engine writes a final
+              checkpoint there and exits 143; the run continued from it equals the uninterrupted run bit for bit.
 
 usage: dummy_test.py --bin BUILD/bin --work DIR SCENARIO
 """
@@ -110,11 +114,13 @@ def outputs(run, name):
 
 
 def same_outputs(a, b):
-    """Every field bit for bit; the times to 1e-14 s (a restarted clock starts from the checkpoint's rounded
-    time, as OpenFOAM's restarts from its time directory's name)."""
+    """Every field bit for bit; the times (and the detachment times) to 1e-14 s: a restarted clock starts from the
+    checkpoint's rounded time, as OpenFOAM's restarts from its time directory's name."""
     if len(a) != len(b):
         return False
-    return all(abs(ta - tb) <= 1e-14 and fa.keys() == fb.keys() and all(np.array_equal(fa[d], fb[d]) for d in fa)
+    def same(d, x, y):  # detach_time holds times too
+        return np.allclose(x, y, rtol=0, atol=1e-14) if d == "detach_time" else np.array_equal(x, y)
+    return all(abs(ta - tb) <= 1e-14 and fa.keys() == fb.keys() and all(same(d, fa[d], fb[d]) for d in fa)
                for (ta, fa), (tb, fb) in zip(a, b))
 
 
@@ -325,11 +331,92 @@ def scenario_wall(b, work):
     check(wall < 60, f"promptly ({wall:.1f} s)")
 
 
+def scenario_bodies(b, work):
+    static = {"name": "plate", "kind": "static", "shape": {"type": "box", "min": [0.1, 0.06, 0.02], "max": [0.2, 0.14, 0.06]}}
+    cases = {
+        "outside": ([dict(static, shape={"type": "box", "min": [0.6, 0.06, 0.02], "max": [0.7, 0.14, 0.06]})], [], 7,
+                    "static body 'plate' overlaps no fluid cell at the start"),
+        "fills": ([dict(static, shape={"type": "box", "min": [-0.1, -0.1, -0.1], "max": [0.5, 0.3, 0.3]})], [], 7,
+                  "static body 'plate' fills the whole fluid domain"),
+        "prescribed_leaves": ([dict(static, kind="prescribed", motion={"velocity": [2.0, 0, 0]})], [], 7,
+                              "prescribed body 'plate' has left the fluid mesh"),
+        "dt_change": (None, ["--dt-change", "20", "2"], 3, "the fluid's time step changed from 0.002 s to 0.004 s"),
+    }
+    for name, (bodies, dummy, code, reason) in cases.items():
+        cfg = config("bodies", walls=[]) if bodies is None else dict(config("bodies", walls=[]), bodies=bodies)
+        p, wall, _ = launch(b, work, f"bodies_{name}", cfg, end=0.5, dummy=dummy)
+        if p is None:
+            continue
+        text = p.stdout + p.stderr
+        print(f"{name}: status {p.returncode}, {wall:.1f} s")
+        check(p.returncode == code and reason in text and "FATAL" in text,
+              f"{name}: exit {code} naming it ('{reason}'; got {p.returncode})")
+
+
+def scenario_interrupt(b, work):
+    import signal
+    import subprocess as sp
+    cfg = config("block")
+    cfg["run"]["output_interval"] = 0.02
+    p, _, full = launch(b, work, "interrupt_full", cfg, end=0.4)
+    if not ok(p, "uninterrupted run"):
+        return
+    run = os.path.join(work, "interrupt_half")
+    shutil.rmtree(run, ignore_errors=True)
+    os.makedirs(run)
+    path = os.path.join(run, "run.yaml")
+    yaml.safe_dump(cfg, open(path, "w"))
+    mpi = ["mpirun", "--oversubscribe"] + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
+    # A slowed-down fluid (a sleep per step would need an option; instead a finer mesh) so the signal lands mid-run.
+    cmd = mpi + ["-np", "1", os.path.join(b, "tfsi-fluid-dummy"), *MESH, "--dt", "0.002", "--end", "0.4",
+                 "--write-interval", "0.05", "--flow", "0.05", "0", "0", "--shear", "2", "--ramp", "0.05",
+                 "--state-dir", run, ":", "-np", "1", os.path.join(b, "tfsi-engine"), "run", path]
+    log = open(os.path.join(run, "log"), "w")
+    job = sp.Popen(cmd, stdout=log, stderr=sp.STDOUT)
+    deadline = time.time() + 60
+    h5 = os.path.join(run, "output", "block.h5")
+    while time.time() < deadline and job.poll() is None:  # wait for a few outputs
+        time.sleep(0.05)
+        try:
+            with h5py.File(h5, "r") as f:
+                if len(f["steps"]) >= 4:
+                    break
+        except (OSError, KeyError):
+            pass
+    engine = sp.run(["pgrep", "-f", f"^{os.path.join(b, 'tfsi-engine')} run {path}"], capture_output=True,
+                    text=True).stdout.split()
+    check(job.poll() is None and len(engine) == 1, "the job is running when the signal is sent")
+    for pid in engine:
+        os.kill(int(pid), signal.SIGTERM)
+    t0 = time.time()
+    rc = job.wait(timeout=60)
+    text = open(os.path.join(run, "log")).read()
+    print(f"interrupted: mpirun status {rc}, {time.time() - t0:.1f} s after SIGTERM")
+    check(rc != 0 and "SIGTERM received" in text and "interrupted by SIGTERM" in text,
+          f"the engine notes SIGTERM, the job ends non-zero ({rc})")
+    import re
+    m = re.search(r"interrupted by SIGTERM at t = ([0-9.e-]+) s", text)
+    t_stop = float(m.group(1)) if m else -1
+    check(f"checkpoint at t = {t_stop:.9g} s" in text, "the engine checkpointed the stop time")
+    check(t_stop > 0 and abs(t_stop / 0.002 - round(t_stop / 0.002)) < 1e-6 and t_stop < 0.4,
+          f"a final checkpoint at the time the fluid wrote on being asked to stop (t = {t_stop} s)")
+    state = os.path.join(run, f"state_0_{t_stop:.9g}.bin")
+    check(os.path.exists(state), "the fluid wrote its coupling fields there")
+    p, _, _ = launch(b, work, "interrupt_half", cfg, end=0.4, start=t_stop, restart=True, fresh=False)
+    if not ok(p, f"--restart from the final checkpoint (t = {t_stop} s)"):
+        return
+    a, c = outputs(full, "block"), outputs(run, "block")
+    # The interrupted run wrote a final output at t_stop, off the output grid: compare on the grid.
+    on_grid = [o for o in c if abs(o[0] / 0.02 - round(o[0] / 0.02)) < 1e-6]
+    check(same_outputs(a, on_grid), f"the continued run's outputs ({len(on_grid)} on the grid) equal the uninterrupted run's")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bin", required=True, help="the build's bin/ folder (tfsi-engine, tfsi-fluid-dummy)")
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults", "outflow", "wall"])
+    ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults", "outflow", "wall",
+                                         "bodies", "interrupt"])
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     globals()["scenario_" + a.scenario](a.bin, a.work)

@@ -39,6 +39,8 @@ struct Options {
   double flow[3] = {0, 0, 0};
   double shear = 0, ramp = 0;
   long fail_step = -1;
+  long dt_change_step = -1;  // --dt-change STEP FACTOR: announce dt * FACTOR from that step on (a guard test)
+  double dt_factor = 1;
   std::string state_dir;
   int outlet_axis = -1, outlet_side = 0;  // --outlet: the open side of the box (axis, 0 = low / 1 = high)
 };
@@ -47,7 +49,7 @@ struct Options {
   std::fprintf(stderr,
                "tfsi-fluid-dummy: %s\nusage: tfsi-fluid-dummy [--lo x y z] [--hi x y z] [--cells nx ny nz] [--start T0] "
                "[--end T] [--dt DT] [--write-interval W] [--flow ux uy uz] [--shear S] [--ramp T] [--fail-step N]\n"
-               "       [--outlet x-|x+|y-|y+|z-|z+] [--state-dir DIR]\n",
+               "       [--outlet x-|x+|y-|y+|z-|z+] [--state-dir DIR] [--dt-change STEP FACTOR]\n",
                why);
   std::exit(2);
 }
@@ -74,6 +76,10 @@ Options parse(int argc, char** argv) {
     else if (a == "--shear") o.shear = num(i);
     else if (a == "--ramp") o.ramp = num(i);
     else if (a == "--fail-step") o.fail_step = static_cast<long>(num(i));
+    else if (a == "--dt-change") {
+      o.dt_change_step = static_cast<long>(num(i));
+      o.dt_factor = num(i);
+    }
     else if (a == "--outlet") {
       if (++i >= argc) usage("missing value after --outlet");
       const std::string side = argv[i];
@@ -244,7 +250,7 @@ int main(int argc, char** argv) {
     cpl::StepHeader h;
     h.time_index = static_cast<double>(index);
     h.time = t;
-    h.dt = o.dt;
+    h.dt = o.dt_change_step >= 0 && index >= o.dt_change_step ? o.dt * o.dt_factor : o.dt;
     h.solid_slip = forcing.slip;
     h.solid_cells = static_cast<double>(forcing.solid_cells);
     for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing.force[k];
@@ -257,7 +263,10 @@ int main(int argc, char** argv) {
     }
     // The end: the case's end time, or the step after the engine asked for it (written, as OpenFOAM's writeNow).
     if (t >= o.end - 0.5 * o.dt || endpoint.stop_requested()) {
-      if (endpoint.stop_requested()) h.write_time = 1;
+      if (endpoint.stop_requested()) {
+        h.write_time = 1;
+        if (!o.state_dir.empty()) write_state(state_path(o, rank, std::stod(std::to_string(t))), solid, c);
+      }
       endpoint.stop(h, cells);
       break;
     }

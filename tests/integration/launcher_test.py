@@ -182,14 +182,14 @@ def live_processes(sessions):
     return left
 
 
-def interrupt(work, name, how, checkpoint=True):
+def interrupt(work, name, how, checkpoint=True, config=CONFIG):
     """Starts a long job, waits for its first checkpoint (or for 20 steps), interrupts it; returns
     (status, seconds from the signal to the launcher's exit, stderr, processes left)."""
     case = case_copy(os.path.join(work, f"case_{name}"), endTime=1000,
                      writeInterval=0.1 if checkpoint else 10000)
     out = os.path.join(work, name)
     shutil.rmtree(out, ignore_errors=True)
-    proc = subprocess.Popen([TFSI, "run", "-o", out, case, CONFIG], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    proc = subprocess.Popen([TFSI, "run", "-o", out, case, config], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     t0 = time.time()
     ckdir = os.path.join(out, "output", "checkpoints")
@@ -232,9 +232,32 @@ def scenario_signals(work):
         check(f"interrupted by {text}; restart with: tfsi run --restart {out}" in err,
               f"{name}: the message names the signal and the restart command")
         check("status 141" not in err, f"{name}: not reported as a broken pipe (status 141)")
-    rc, wall, err, left, out = interrupt(work, "no_checkpoint", signal.SIGTERM, checkpoint=False)
+    # No checkpoint to restart from: checkpoints switched off (otherwise the engine writes a final one when
+    # interrupted, below).
+    import yaml
+    cfg = yaml.safe_load(open(CONFIG))
+    cfg["run"] = dict(cfg.get("run") or {}, checkpoint_interval=0)
+    no_ck = os.path.join(work, "no_checkpoint.yaml")
+    os.makedirs(work, exist_ok=True)
+    yaml.safe_dump(cfg, open(no_ck, "w"))
+    rc, wall, err, left, out = interrupt(work, "no_checkpoint", signal.SIGTERM, checkpoint=False, config=no_ck)
     check(rc == 143 and "restart with" not in err and "no checkpoint" in err and not left,
           f"interrupted before any checkpoint: exit 143, no restart hint, nothing left ({err.strip()[-200:]})")
+    # A deformable body: the engine asks the fluid to write and stop, and checkpoints that instant; the run continues
+    # from there (the static scene above cannot be asked: the engine does not answer its steps).
+    deformable = os.path.join(REPO, "configs", "skeleton", "deformable.yaml")
+    rc, wall, err, left, out = interrupt(work, "deformable", signal.SIGTERM, config=deformable)
+    log = open(os.path.join(out, "log.tfsi")).read()
+    m = re.search(r"interrupted by SIGTERM at t = ([0-9.e-]+) s", log)
+    t_stop = float(m.group(1)) if m else -1.0
+    print(f"   deformable: status {rc} after {wall:.1f} s, final checkpoint at t = {t_stop}")
+    check(rc == 143 and wall < 5.0 and not left, f"deformable: exit 143 within 5 s, nothing left ({rc}, {wall:.1f} s)")
+    check(t_stop > 0 and f"checkpoint at t = {t_stop:.9g} s" in log and os.path.isdir(os.path.join(out, "case", f"{t_stop:g}")),
+          "deformable: a final checkpoint at the time the fluid wrote when asked to stop")
+    check(f"restart with: tfsi run --restart {out}" in err, "deformable: the restart hint")
+    p = tfsi(["run", "--restart", "--end-time", f"{t_stop + 0.01:g}", out])
+    check(p.returncode == 0 and f"t = {t_stop:g}" in p.stdout + p.stderr,
+          f"deformable: --restart continues from the final checkpoint ({p.returncode}: {p.stderr.strip()[-300:]})")
 
 
 # ---- restart -------------------------------------------------------------------------------------------------
