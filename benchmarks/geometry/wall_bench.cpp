@@ -44,10 +44,11 @@ int main(int argc, char** argv) {
 
   tfsi::config::WallSpec w;
   w.name = "tube";
-  w.fluid_region.type = tfsi::config::ShapeType::Cylinder;
-  w.fluid_region.base = {0, 0, 0};
-  w.fluid_region.axis = {L, 0, 0};
-  w.fluid_region.radius = R;
+  w.fluid_region.emplace();
+  w.fluid_region->type = tfsi::config::ShapeType::Cylinder;
+  w.fluid_region->base = {0, 0, 0};
+  w.fluid_region->axis = {L, 0, 0};
+  w.fluid_region->radius = R;
   w.thickness = t;
   t0 = now();
   const std::vector<double> shape = tfsi::engine::make_wall_anchors(w, d);

@@ -100,8 +100,9 @@ class CoupledRun {
   void start() {
     install_interrupt_handlers();
     handshake();
-    exit_boundary_ = ExitBoundary(link_.receive_boundary(), cfg_);
-    scene_ = std::make_unique<Scene>(cfg_, app_, hello_.start_time);
+    const FluidBoundary boundary = link_.receive_boundary(wants_wall_faces());
+    exit_boundary_ = ExitBoundary(boundary, cfg_);
+    scene_ = std::make_unique<Scene>(cfg_, app_, hello_.start_time, boundary);
     announce_exits();
     reaction_.resize(scene_->solid().size());
     detachment_.reset(*scene_);
@@ -149,6 +150,7 @@ class CoupledRun {
     for (const auto& b : cfg_.bodies) all_static = all_static && b.kind == config::BodyKind::Static;
     static_solid_ = all_static;
     eh.static_solid = static_solid_ ? 1 : 0;
+    eh.wall_faces = wants_wall_faces() ? 1 : 0;
     std::snprintf(eh.run_name, sizeof eh.run_name, "%s", cfg_.run.name.c_str());
     hello_ = link_.exchange_hellos(eh);
     output_interval_ = cfg_.run.output_interval ? *cfg_.run.output_interval : hello_.write_interval;
@@ -157,6 +159,14 @@ class CoupledRun {
                   "dt = %g s, output every %g s\n",
                   cfg_.run.name.c_str(), size_, link_.fluid_ranks(), hello_.case_dir, hello_.start_time,
                   hello_.end_time, hello_.dt, output_interval_);
+  }
+
+  // A deformable body and a wall made of mesh patches: the fluid sends its wall faces at start-up.
+  bool wants_wall_faces() const {
+    bool deformable = false, patches = false;
+    for (const auto& b : cfg_.bodies) deformable = deformable || b.kind == config::BodyKind::Deformable;
+    for (const auto& w : cfg_.walls) patches = patches || !w.patches.empty();
+    return deformable && patches;
   }
 
   Step receive_fluid() {

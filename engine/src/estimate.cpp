@@ -62,16 +62,16 @@ Vec3 shifted(const Vec3& p, const Offset& o, double d) { return {p[0] + o.i * d,
 // the thickness of a lattice point inside the fluid region (saves the stencil search).
 bool is_anchor(const config::WallSpec& w, const std::vector<Offset>& stencil, double d, const Vec3& q,
                bool near_known) {
-  if (config::contains(w.fluid_region, q)) return false;
+  if (config::contains(*w.fluid_region, q)) return false;
   if (w.region && !config::contains(*w.region, q)) return false;
   if (near_known) return true;
   for (const Offset& o : stencil)
-    if (config::contains(w.fluid_region, shifted(q, o, d))) return true;
+    if (config::contains(*w.fluid_region, shifted(q, o, d))) return true;
   return false;
 }
 
 Aabb anchor_box(const config::WallSpec& w) {
-  Aabb box = config::bounding_box(w.fluid_region);
+  Aabb box = config::bounding_box(*w.fluid_region);
   for (int k = 0; k < 3; ++k) {
     box.min[k] -= w.thickness;
     box.max[k] += w.thickness;
@@ -102,7 +102,7 @@ bool voxel_in_fluid(const std::vector<config::WallSpec>& walls, const Vec3& p, d
     for (double side : {-0.5, 0.5}) {
       Vec3 q = p;
       q[k] += side * d;
-      if (std::none_of(walls.begin(), walls.end(), [&](const auto& w) { return config::contains(w.fluid_region, q); }))
+      if (std::none_of(walls.begin(), walls.end(), [&](const auto& w) { return config::contains(*w.fluid_region, q); }))
         return false;
     }
   return true;
@@ -110,8 +110,15 @@ bool voxel_in_fluid(const std::vector<config::WallSpec>& walls, const Vec3& p, d
 
 }  // namespace
 
-SceneEstimate estimate_scene(const config::RunConfig& cfg, const EstimateOptions& opt) {
+SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOptions& opt) {
+  // Walls given by mesh patches need the mesh's faces: their anchors are not estimated here (see patch_walls).
+  config::RunConfig cfg = full;
+  cfg.walls.clear();
+  for (const auto& w : full.walls)
+    if (w.fluid_region) cfg.walls.push_back(w);
   SceneEstimate s;
+  for (const auto& w : full.walls)
+    if (!w.fluid_region) s.patch_walls.push_back(w.name);
   const double d = cfg.particles.spacing;
   const auto& bodies = cfg.bodies;
   std::vector<const ShapeSpec*> deformable;
@@ -166,7 +173,7 @@ SceneEstimate estimate_scene(const config::RunConfig& cfg, const EstimateOptions
         double n = 0;
         for (std::size_t w = 0; w < cfg.walls.size(); ++w) {
           const config::WallSpec& wall = cfg.walls[w];
-          const bool p_in_fluid = config::contains(wall.fluid_region, p);
+          const bool p_in_fluid = config::contains(*wall.fluid_region, p);
           for (const Offset& o : family)
             n += is_anchor(wall, stencils[w], d, shifted(p, o, d), p_in_fluid && o.len * d <= wall.thickness) ? 1.0 : 0.0;
         }

@@ -37,6 +37,7 @@ struct SceneEstimate {
   double particles = 0, rigid_particles = 0, deformable_particles = 0;
   double bonds = 0;           // directed family bonds of the deformable particles (pd::Model::num_bonds)
   double anchors = 0;         // wall anchor particles (0 without a deformable body: walls are ignored)
+  std::vector<std::string> patch_walls;  // walls given by mesh patches: their anchors are not in the estimate
   double adhesive_bonds = 0;  // deformable particle - anchor pairs closer than the horizon
   double anchor_scan_points = 0;  // lattice points make_wall_anchors flags while it builds the anchors
   double voxels = 0;          // pMesh voxels over the exchanged cells, all engine ranks together

@@ -1,5 +1,6 @@
 #include "fluid_link.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -32,7 +33,35 @@ cpl::FluidHello FluidLink::exchange_hellos(const cpl::EngineHello& mine) {
   return hello;
 }
 
-FluidBoundary FluidLink::receive_boundary() {
+std::vector<double> FluidBoundary::triangles_of(const std::vector<std::string>& names,
+                                                std::vector<std::string>& unknown) const {
+  std::vector<char> want(patch_names.size(), 0);
+  for (const std::string& n : names) {
+    const auto it = std::find(patch_names.begin(), patch_names.end(), n);
+    const std::size_t p = static_cast<std::size_t>(it - patch_names.begin());
+    if (it == patch_names.end() || patch_kinds[p] != cpl::PatchKind::wall)
+      unknown.push_back(n);
+    else
+      want[p] = 1;
+  }
+  std::vector<double> out;
+  for (std::size_t k = 0; k + cpl::triangle_stride <= wall_triangles.size(); k += cpl::triangle_stride) {
+    const std::size_t p = static_cast<std::size_t>(wall_triangles[k]);
+    if (p < want.size() && want[p])
+      out.insert(out.end(), wall_triangles.begin() + static_cast<long>(k) + 1,
+                 wall_triangles.begin() + static_cast<long>(k) + cpl::triangle_stride);
+  }
+  return out;
+}
+
+std::string FluidBoundary::wall_patch_list() const {
+  std::string s;
+  for (std::size_t p = 0; p < patch_names.size(); ++p)
+    if (patch_kinds[p] == cpl::PatchKind::wall) s += (s.empty() ? "" : ", ") + patch_names[p];
+  return s.empty() ? "none" : s;
+}
+
+FluidBoundary FluidLink::receive_boundary(bool with_wall_faces) {
   FluidBoundary b;
   std::int64_t count = 0;
   cpl::recv_from_remote_leader(inter_, app_, &count, sizeof count, cpl::tag_patches, timeout_, "the fluid's patch count");
@@ -50,6 +79,14 @@ FluidBoundary FluidLink::receive_boundary() {
     if (faces[f].size() % cpl::face_stride != 0)
       cpl::abort_job(side, "malformed boundary message from fluid rank " + std::to_string(f), 3);
     b.open_faces.insert(b.open_faces.end(), faces[f].begin(), faces[f].end());
+  }
+  if (!with_wall_faces) return b;
+  std::vector<std::vector<double>> walls;
+  cpl::recv_all_sized(inter_, walls, cpl::tag_wall_faces, timeout_, "the fluid's wall faces");
+  for (int f = 0; f < n_fluid_; ++f) {
+    if (walls[f].size() % cpl::triangle_stride != 0)
+      cpl::abort_job(side, "malformed wall-face message from fluid rank " + std::to_string(f), 3);
+    b.wall_triangles.insert(b.wall_triangles.end(), walls[f].begin(), walls[f].end());
   }
   return b;
 }

@@ -19,6 +19,11 @@ struct FluidBoundary {
   std::vector<std::string> patch_names;
   std::vector<coupling::PatchKind> patch_kinds;
   std::vector<double> open_faces;  // face_stride doubles per face, all fluid ranks' concatenated
+  std::vector<double> wall_triangles;  // triangle_stride doubles per triangle (when asked for), all ranks'
+  // The triangles of the named wall patches, 9 doubles each; empty names: none. Unknown names or patches that
+  // are no walls go to `unknown`.
+  std::vector<double> triangles_of(const std::vector<std::string>& names, std::vector<std::string>& unknown) const;
+  std::string wall_patch_list() const;
 };
 
 // Totals of the whole fluid mesh, as the fluid ranks report them at each regroup.
@@ -38,7 +43,7 @@ class FluidLink {
   coupling::FluidHello exchange_hellos(const coupling::EngineHello& mine);
 
   // Start-up, after the hellos: the boundary patches and the open patches' faces.
-  FluidBoundary receive_boundary();
+  FluidBoundary receive_boundary(bool with_wall_faces);
 
   // Regroup phase: this rank's active boxes (invalid ones are skipped) to every fluid rank; back the
   // geometry of the cells overlapping them, per fluid rank, and the mesh totals.

@@ -74,6 +74,9 @@ Limit memory_limit(const config::RunConfig& cfg) {
 }
 
 void print_warnings(const config::RunConfig& cfg, const SceneEstimate& s) {
+  for (const std::string& w : s.patch_walls)
+    std::printf("  note: wall '%s' is made of mesh patches: its anchors and adhesive bonds are built from the faces the "
+                "fluid sends at start-up and are not in this estimate\n", w.c_str());
   for (const BodyEstimate& b : s.bodies)
     if (!b.exact && b.particles == 0)
       std::printf("  warning: body '%s': no particle found in a sample of the lattice of its bounding box at d_p = %g m; "

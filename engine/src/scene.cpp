@@ -2,6 +2,7 @@
 
 #include "pd_material.hpp"
 #include "wall_anchors.hpp"
+#include "tfsi/geometry/wall_layer.hpp"
 #include "tfsi/coupling/protocol.hpp"
 
 #include <algorithm>
@@ -12,7 +13,8 @@
 
 namespace tfsi::engine {
 
-Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time) : cfg_(cfg), app_(app) {
+Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time, const FluidBoundary& boundary)
+    : cfg_(cfg), app_(app) {
   int size = 1;
   MPI_Comm_rank(app_, &rank_);
   MPI_Comm_size(app_, &size);
@@ -44,7 +46,7 @@ Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time) : cf
   rigid.v.assign(rigid.x0.size(), 0.0);
   cloud_ = partition_slabs(rigid, rank_, size);
   set_prescribed_velocity(cloud_, cfg_.bodies, start_time);
-  if (!x_def.empty()) make_pd_model(x_def);
+  if (!x_def.empty()) make_pd_model(x_def, boundary);
   if (!cfg_.walls.empty() && !pd_ && rank_ == 0)
     std::printf("[tfsi engine] walls ignored: no deformable body to anchor or collide\n");
   // The coupled view's membership: the rigid slab, then the owned PD particles in local order.
@@ -70,7 +72,32 @@ Scene::Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time) : cf
 
 // The deformable bodies as one distributed NOSB-PD model: per-particle materials (body, then regions),
 // clamped particles held at rest, and the wall anchors with their adhesive bonds (46)-(49).
-void Scene::make_pd_model(const std::vector<double>& x_def) {
+// A wall's anchors: from its analytic fluid_region, or from the faces of its mesh patches (the lattice points beyond
+// them within the thickness), in either case only inside its region when given. The same on every rank.
+std::vector<double> Scene::anchors_of(const config::WallSpec& w, const FluidBoundary& boundary) const {
+  if (w.fluid_region) return make_wall_anchors(w, cfg_.particles.spacing);
+  std::vector<std::string> unknown;
+  const std::vector<double> triangles = boundary.triangles_of(w.patches, unknown);
+  const std::string where = cfg_.source_file + ": wall '" + w.name + "': patches: ";
+  if (!unknown.empty())
+    coupling::abort_job("tfsi engine", where + "the fluid mesh has no wall patch '" + unknown[0] +
+                                           "' (its wall patches: " + boundary.wall_patch_list() + ")",
+                        2);
+  std::vector<double> a;
+  try {
+    a = geometry::lattice_points_beyond_wall(triangles, cfg_.particles.spacing, w.thickness);
+  } catch (const std::exception& e) {
+    coupling::abort_job("tfsi engine", where + "cannot tell the fluid side of these faces: " + e.what(), 2);
+  }
+  if (!w.region) return a;
+  const geometry::Shape region = config::to_shape(*w.region);
+  std::vector<double> kept;
+  for (std::size_t k = 0; k + 3 <= a.size(); k += 3)
+    if (region.contains(config::Vec3{a[k], a[k + 1], a[k + 2]})) kept.insert(kept.end(), a.begin() + k, a.begin() + k + 3);
+  return kept;
+}
+
+void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary& boundary) {
   pd::Options opt;
   opt.dp = cfg_.particles.spacing;
   opt.horizon_factor = cfg_.particles.horizon_ratio;
@@ -108,7 +135,7 @@ void Scene::make_pd_model(const std::vector<double>& x_def) {
   if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
   std::vector<double> anchors;
   for (const auto& w : cfg_.walls) {
-    const std::vector<double> a = make_wall_anchors(w, cfg_.particles.spacing);
+    const std::vector<double> a = anchors_of(w, boundary);
     if (rank_ == 0)
       std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), a.size() / 3,
                   w.thickness);

@@ -4,6 +4,7 @@
 // the output read.
 #pragma once
 
+#include "fluid_link.hpp"
 #include "rigid_cloud.hpp"
 #include "tfsi/config/run_config.hpp"
 #include "tfsi/pd_mpi/distributed_model.hpp"
@@ -32,7 +33,8 @@ class Scene {
  public:
   // Builds every particle of the config's bodies, the PD model of the deformable ones with its materials,
   // clamps and wall anchors, and the coupled view; prints what it made on rank 0. Collective over app.
-  Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time);
+  // boundary: the fluid mesh's patches, for walls made of patches (walls[].patches).
+  Scene(const config::RunConfig& cfg, MPI_Comm app, double start_time, const FluidBoundary& boundary);
 
   const SolidView& solid() const { return solid_; }
   std::size_t global_particles() const { return n_global_; }
@@ -84,7 +86,8 @@ class Scene {
   const double* reference_position(std::size_t k) const;
 
  private:
-  void make_pd_model(const std::vector<double>& x_def);
+  void make_pd_model(const std::vector<double>& x_def, const FluidBoundary& boundary);
+  std::vector<double> anchors_of(const config::WallSpec& wall, const FluidBoundary& boundary) const;
 
   const config::RunConfig& cfg_;
   MPI_Comm app_;

@@ -33,7 +33,7 @@ std::string fmt(const char* f, double v) {
 
 // The body's particles outside the fluid, and how far the deepest lies beyond the fluid's lattice points.
 void beyond_wall(const std::vector<double>& x, const config::WallSpec& w, double d, WallContact& c) {
-  const geometry::Shape fluid = config::to_shape(w.fluid_region);
+  const geometry::Shape fluid = config::to_shape(*w.fluid_region);
   const std::size_t n = x.size() / 3;
   std::vector<std::uint8_t> in(n);
   fluid.contains(x.data(), n, in.data());
@@ -75,7 +75,8 @@ SceneCheck check_scene(const config::RunConfig& cfg) {
     xb.insert(xb.end(), cloud.x0.begin() + 3 * p, cloud.x0.begin() + 3 * p + 3);
   }
   std::vector<std::vector<double>> anchors;
-  for (const auto& w : cfg.walls) anchors.push_back(make_wall_anchors(w, d));
+  // Walls made of mesh patches need the mesh's faces (the engine checks them at start-up): left out here.
+  for (const auto& w : cfg.walls) anchors.push_back(w.fluid_region ? make_wall_anchors(w, d) : std::vector<double>{});
 
   for (std::size_t b = 0; b < cfg.bodies.size(); ++b) {
     const config::BodySpec& body = cfg.bodies[b];
@@ -89,6 +90,7 @@ SceneCheck check_scene(const config::RunConfig& cfg) {
     if (r.particles == 0) out.warnings.push_back("body '" + body.name + "' holds no particle at d_p = " + fmt("%g", d) + " m");
     if (body.kind == config::BodyKind::Deformable && r.particles > 0)
       for (std::size_t w = 0; w < cfg.walls.size(); ++w) {
+        if (!cfg.walls[w].fluid_region) continue;
         WallContact c;
         c.wall = cfg.walls[w].name;
         c.anchors = anchors[w].size() / 3;

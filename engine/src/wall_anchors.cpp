@@ -10,7 +10,7 @@ namespace tfsi::engine {
 
 std::vector<double> make_wall_anchors(const config::WallSpec& wall, double d) {
   const double t = wall.thickness;
-  config::Aabb box = config::bounding_box(wall.fluid_region);
+  config::Aabb box = config::bounding_box(*wall.fluid_region);
   for (int k = 0; k < 3; ++k) {
     box.min[k] -= t;
     box.max[k] += t;
@@ -44,7 +44,7 @@ std::vector<double> make_wall_anchors(const config::WallSpec& wall, double d) {
     block.first[k] = lo[k] - reach;
     block.count[k] = n[k] + 2 * reach;
   }
-  const std::vector<std::uint8_t> inside = geometry::inside_flags(config::to_shape(wall.fluid_region), block);
+  const std::vector<std::uint8_t> inside = geometry::inside_flags(config::to_shape(*wall.fluid_region), block);
   auto at = [&](long i, long j, long k) { return block.at(i, j, k); };
   const std::optional<geometry::Shape> region =
       wall.region ? std::optional<geometry::Shape>(config::to_shape(*wall.region)) : std::nullopt;

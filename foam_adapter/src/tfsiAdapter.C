@@ -171,11 +171,12 @@ void Foam::tfsiAdapter::connect()
 void Foam::tfsiAdapter::sendBoundary()
 {
     // The patch table (walls and openings; constraint patches such as empty, symmetry, wedge, cyclic and
-    // processor are no boundary a particle can leave through) and this rank's faces of the openings.
+    // processor are no boundary a particle can leave through), this rank's faces of the openings and, when the
+    // engine asks for them (walls made of mesh patches), its wall faces as triangles.
     const polyBoundaryMesh& bm = mesh_.boundaryMesh();
     const pointField& pts = mesh_.points();
     std::vector<cpl::PatchRecord> table;
-    std::vector<double> faces;
+    std::vector<double> faces, walls;
     forAll(bm, pi)
     {
         const polyPatch& pp = bm[pi];
@@ -185,7 +186,23 @@ void Foam::tfsiAdapter::sendBoundary()
         r.kind = isA<wallPolyPatch>(pp) ? cpl::PatchKind::wall : cpl::PatchKind::open;
         const double index = table.size();
         table.push_back(r);
-        if (r.kind != cpl::PatchKind::open) continue;
+        if (r.kind == cpl::PatchKind::wall)
+        {
+            if (!endpoint_->wants_wall_faces()) continue;
+            // The wall's faces as triangles, fanned from each face's first point.
+            forAll(pp, fi)
+            {
+                const face& f = pp[fi];
+                for (label k = 1; k + 1 < f.size(); ++k)
+                {
+                    const point& a = pts[f[0]];
+                    const point& b = pts[f[k]];
+                    const point& c = pts[f[k + 1]];
+                    walls.insert(walls.end(), {index, a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z()});
+                }
+            }
+            continue;
+        }
         const vectorField& Cf = pp.faceCentres();
         const vectorField& Sf = pp.faceAreas();
         forAll(pp, fi)
@@ -197,7 +214,7 @@ void Foam::tfsiAdapter::sendBoundary()
             faces.insert(faces.end(), {index, Cf[fi].x(), Cf[fi].y(), Cf[fi].z(), n.x(), n.y(), n.z(), radius});
         }
     }
-    endpoint_->send_boundary(table, faces);
+    endpoint_->send_boundary(table, faces, walls);
 }
 
 

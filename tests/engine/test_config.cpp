@@ -123,8 +123,8 @@ TEST_CASE("clot config: walls, regions, clamp and adhesion keys", "[config]") {
   CHECK(c.pd.stability == 1.0);
   REQUIRE(c.walls.size() == 1);
   CHECK(c.walls[0].name == "tube");
-  CHECK(c.walls[0].fluid_region.type == ShapeType::Cylinder);
-  CHECK(c.walls[0].fluid_region.radius == 0.00635);
+  CHECK(c.walls[0].fluid_region->type == ShapeType::Cylinder);
+  CHECK(c.walls[0].fluid_region->radius == 0.00635);
   REQUIRE(c.walls[0].region.has_value());
   CHECK(c.walls[0].region->max == Vec3{0.016, 0.007, 0});
   CHECK(c.walls[0].thickness == Approx(3 * 0.001).epsilon(1e-15));  // default: the horizon
@@ -332,8 +332,8 @@ TEST_CASE("surface shapes: a body, region, clamp and wall read from files beside
   CHECK(contains(b.regions[0].shape, {0.0045, 0.0045, 0.0045}));
   CHECK_FALSE(contains(b.regions[0].shape, {0.0055, 0.0045, 0.0045}));
   REQUIRE(c.walls.size() == 1);
-  CHECK(c.walls[0].fluid_region.type == ShapeType::Surface);
-  CHECK(contains(c.walls[0].fluid_region, {0.014, 0.014, 0.019}));
+  CHECK(c.walls[0].fluid_region->type == ShapeType::Surface);
+  CHECK(contains(*c.walls[0].fluid_region, {0.014, 0.014, 0.019}));
   CHECK(contains(*c.walls[0].region, {0.019, 0.019, 0.019}));
   // The resolved YAML names the file by its absolute path and reads back to the same geometry.
   YAML::Node doc = YAML::Load(resolved_yaml(c));
@@ -345,7 +345,7 @@ TEST_CASE("surface shapes: a body, region, clamp and wall read from files beside
   CHECK(r.bodies[0].shape.path == stl.string());
   CHECK(r.bodies[0].shape.rotate_angle == 90);
   CHECK(bounding_box(r.bodies[0].shape).max == bounding_box(b.shape).max);
-  CHECK(r.walls[0].fluid_region.scale == 2.0e-3);
+  CHECK(r.walls[0].fluid_region->scale == 2.0e-3);
 }
 
 TEST_CASE("relative output_dir resolves against the YAML file's folder", "[config]") {

@@ -88,10 +88,11 @@ TEST_CASE("estimate: exact counts on small scenes equal what the engine builds",
   // A tube wall around part of the scene, with the default layer (the horizon).
   config::WallSpec w;
   w.name = "tube";
-  w.fluid_region.type = config::ShapeType::Cylinder;
-  w.fluid_region.base = {0.0, 0.5, 0.5};
-  w.fluid_region.axis = {0.4, 0.0, 0.0};
-  w.fluid_region.radius = 0.08;
+  w.fluid_region.emplace();
+  w.fluid_region->type = config::ShapeType::Cylinder;
+  w.fluid_region->base = {0.0, 0.5, 0.5};
+  w.fluid_region->axis = {0.4, 0.0, 0.0};
+  w.fluid_region->radius = 0.08;
   w.thickness = c.particles.horizon();
   w.thickness_derived = true;
   c.walls.push_back(w);

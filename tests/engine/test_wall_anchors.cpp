@@ -14,10 +14,11 @@ namespace {
 config::WallSpec tube(double radius, double length, double thickness) {
   config::WallSpec w;
   w.name = "tube";
-  w.fluid_region.type = config::ShapeType::Cylinder;
-  w.fluid_region.base = {0, 0, 0};
-  w.fluid_region.axis = {length, 0, 0};
-  w.fluid_region.radius = radius;
+  w.fluid_region.emplace();
+  w.fluid_region->type = config::ShapeType::Cylinder;
+  w.fluid_region->base = {0, 0, 0};
+  w.fluid_region->axis = {length, 0, 0};
+  w.fluid_region->radius = radius;
   w.thickness = thickness;
   return w;
 }

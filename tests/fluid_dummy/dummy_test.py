@@ -24,6 +24,9 @@ Scenarios (one per ctest test):
               the particle;
   bodies      a static body outside the mesh, one filling it, a prescribed body that moves out of it (exit 7),
               and a fluid whose time step changes (exit 3): each refused with a message that names it;
+  patch_walls the adhering block with its wall made of the mesh's wall patch (walls[].patches) instead of an
+              analytic fluid_region: the same anchors and the same run to round-off; an unknown patch is refused
+              (exit 2) naming the mesh's wall patches;
   interrupt   SIGTERM to the engine mid-run: the fluid is asked to write and stop, the engine writes a final
               checkpoint there and exits 143; the run continued from it equals the uninterrupted run bit for bit.
 
@@ -353,6 +356,29 @@ def scenario_bodies(b, work):
               f"{name}: exit {code} naming it ('{reason}'; got {p.returncode})")
 
 
+def scenario_patch_walls(b, work):
+    import re
+    analytic = config("block")
+    region = analytic["walls"][0]["region"]
+    patches = config("block", walls=[{"name": "floor", "patches": ["walls"], "region": region}])
+    res = {}
+    for name, cfg in (("analytic", analytic), ("patches", patches)):
+        p, _, run = launch(b, work, f"walls_{name}", cfg, end=0.1)
+        if not ok(p, f"wall from {name}"):
+            return
+        m = re.search(r"wall 'floor': (\d+) anchor particles", p.stdout)
+        res[name] = (int(m.group(1)) if m else -1, outputs(run, "block"))
+    (na, oa), (np_, op) = res["analytic"], res["patches"]
+    check(na > 0 and na == np_, f"the same anchor count from the patch's faces as from the fluid_region ({np_} vs {na})")
+    dx = max(np.abs(fa["position"] - fb["position"]).max() for (_, fa), (_, fb) in zip(oa, op))
+    check(len(oa) == len(op) and dx < 1e-12, f"the same run to round-off (max |dx| {dx:.2g} m)")
+    bad = config("block", walls=[{"name": "floor", "patches": ["wal"]}])
+    p, _, _ = launch(b, work, "walls_unknown", bad, end=0.1)
+    text = (p.stdout + p.stderr) if p else ""
+    check(p is not None and p.returncode == 2 and "no wall patch 'wal' (its wall patches: walls)" in text,
+          "an unknown patch is refused with exit 2 naming the mesh's wall patches")
+
+
 def scenario_interrupt(b, work):
     import signal
     import subprocess as sp
@@ -416,7 +442,7 @@ def main():
     ap.add_argument("--bin", required=True, help="the build's bin/ folder (tfsi-engine, tfsi-fluid-dummy)")
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults", "outflow", "wall",
-                                         "bodies", "interrupt"])
+                                         "bodies", "interrupt", "patch_walls"])
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     globals()["scenario_" + a.scenario](a.bin, a.work)

@@ -157,7 +157,31 @@ void send_boundary(cpl::FluidEndpoint& endpoint, const Options& o, const Mesh& m
       faces.insert(faces.end(), {1.0, c[0], c[1], c[2], n[0], n[1], n[2], std::sqrt(r2)});
     }
   }
-  endpoint.send_boundary(table, faces);
+  // The wall patch's faces (every boundary face of this rank's cells but the outlet's), two triangles each.
+  std::vector<double> walls;
+  if (endpoint.wants_wall_faces())
+    for (std::size_t i = 0; i < m.volume.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+          const double* lo = &m.bb_min[3 * i];
+          const double* hi = &m.bb_max[3 * i];
+          const double plane = side ? o.hi[a] : o.lo[a];
+          if (std::fabs((side ? hi[a] : lo[a]) - plane) > 1e-12 * std::max(1.0, std::fabs(plane))) continue;
+          if (a == o.outlet_axis && side == o.outlet_side) continue;
+          const int b = (a + 1) % 3, c = (a + 2) % 3;
+          double q[4][3];
+          for (int k = 0; k < 4; ++k) {
+            q[k][a] = plane;
+            q[k][b] = (k == 1 || k == 2) ? hi[b] : lo[b];
+            q[k][c] = (k >= 2) ? hi[c] : lo[c];
+          }
+          static constexpr int triangles[2][3] = {{0, 1, 2}, {0, 2, 3}};
+          for (const auto& t : triangles) {
+            walls.push_back(0.0);
+            for (int k = 0; k < 3; ++k) walls.insert(walls.end(), q[t[k]], q[t[k]] + 3);
+          }
+        }
+  endpoint.send_boundary(table, faces, walls);
 }
 
 // The fields a restart needs, per rank and write time (binary, this machine's doubles).

@@ -271,7 +271,9 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   for (const auto& w : r["walls"]) {
     WallSpec wall;
     wall.name = w["name"].as<std::string>();
-    wall.fluid_region = build_shape(w["fluid_region"]);
+    if (w["fluid_region"]) wall.fluid_region = build_shape(w["fluid_region"]);
+    if (w["patches"])
+      for (const auto& p : w["patches"]) wall.patches.push_back(p.as<std::string>());
     if (w["region"]) wall.region = build_shape(w["region"]);
     wall.thickness_derived = !w["thickness"];
     wall.thickness = wall.thickness_derived ? c.particles.horizon() : w["thickness"].as<double>();
@@ -511,8 +513,13 @@ std::string resolved_yaml(const RunConfig& c) {
   if (!c.walls.empty()) {
     e << YAML::Key << "walls" << YAML::Value << YAML::BeginSeq;
     for (const auto& w : c.walls) {
-      e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << w.name << YAML::Key << "fluid_region" << YAML::Value;
-      emit_shape(e, w.fluid_region);
+      e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << w.name;
+      if (w.fluid_region) {
+        e << YAML::Key << "fluid_region" << YAML::Value;
+        emit_shape(e, *w.fluid_region);
+      } else {
+        e << YAML::Key << "patches" << YAML::Value << YAML::Flow << w.patches;
+      }
       if (w.region) {
         e << YAML::Key << "region" << YAML::Value;
         emit_shape(e, *w.region);

@@ -127,9 +127,10 @@ std::vector<Entry> declare() {
 
   add(key("", "walls", VT::MapList).optional("no walls: no anchors, no adhesion or wall collision").doc_("Walls of the fluid domain that deformable bodies adhere to (46)-(49) and collide with (50): static anchor particles on the particle lattice just outside the fluid."));
   add(key("walls[]", "name", VT::String).required().matches(kNamePattern).doc_("Wall name."));
-  add(key("walls[]", "fluid_region", VT::Shape).required().doc_("The fluid side of the wall, e.g. the inside of a tube as a cylinder: anchors are the lattice points outside this shape within `thickness` of a lattice point inside it."));
+  add(key("walls[]", "fluid_region", VT::Shape).optional("given patches instead").doc_("The fluid side of the wall as a shape, e.g. the inside of a tube as a cylinder: anchors are the lattice points outside this shape within `thickness` of a lattice point inside it. Give this or patches."));
+  add(key("walls[]", "patches", VT::StringList).optional("given fluid_region instead").matches(kNamePattern).doc_("The wall patches of the fluid mesh this wall is made of (e.g. [wall]): the fluid sends their faces at start-up and the anchors are the lattice points outside the fluid within `thickness` of those faces (openings between them are closed across their rims). Any mesh, any shape: no analytic region needed. Give this or fluid_region."));
   add(key("walls[]", "region", VT::Shape).optional("the whole wall").doc_("Anchors are made only inside this shape (e.g. near the clot, to save memory; bodies leaving it no longer collide with the wall)."));
-  add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid_region."));
+  add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid (fluid_region or the patches' faces)."));
   add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).le(kIntMax).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
   add(key("pd", "stabilisation_scale", VT::Number).def("0.333").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's, which stiffens bending about 2x when the horizon is a large fraction of a body's thickness (PD cantilever 6.0 mm vs Timoshenko 13.8 mm); 1/3, the default, gives the elastic beam of Section 3.5 within 1 % of the references and still suppresses the zero-energy modes (docs/pd.md, 'Stabilisation and bending')."));
@@ -162,6 +163,15 @@ Vec3 vec_of(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(),
 
 std::vector<Rule> declare_rules() {
   std::vector<Rule> r;
+  r.push_back({"walls[]", "a wall is given either by fluid_region or by patches (exactly one of them).",
+               [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
+                 const bool region = res["fluid_region"].IsDefined(), patches = res["patches"].IsDefined();
+                 if (region && patches)
+                   fail_at(in["patches"], path + ".patches", "give fluid_region or patches, not both");
+                 if (!region && !patches)
+                   fail_at(in, path, "a wall needs fluid_region (a shape) or patches (wall patches of the mesh)");
+                 if (patches && res["patches"].size() == 0) fail_at(in["patches"], path + ".patches", "names no patch");
+               }});
   r.push_back({"shape", "box: min < max in every component.",
                [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
                  if (res["type"].as<std::string>() != "box") return;

@@ -17,7 +17,8 @@ FluidEndpoint::FluidEndpoint(MPI_Comm app, MPI_Comm inter, const FluidHello& hel
               3);
 }
 
-void FluidEndpoint::send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces) {
+void FluidEndpoint::send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces,
+                                  const std::vector<double>& wall_triangles) {
   const std::int64_t count = static_cast<std::int64_t>(patches.size());
   send_to_remote_leader(inter_, app_, &count, sizeof count, tag_patches, timeout(), "the engine (patch count)");
   if (count > 0)
@@ -25,6 +26,9 @@ void FluidEndpoint::send_boundary(const std::vector<PatchRecord>& patches, const
                           timeout(), "the engine (patch table)");
   const std::vector<std::vector<double>> sends(engine_ranks(), open_faces);
   send_all_sized(inter_, sends, tag_faces, timeout(), "the engine (boundary faces)");
+  if (!wants_wall_faces()) return;
+  const std::vector<std::vector<double>> walls(engine_ranks(), wall_triangles);
+  send_all_sized(inter_, walls, tag_wall_faces, timeout(), "the engine (wall faces)");
 }
 
 void FluidEndpoint::regroup(const LocalCells& cells) {

@@ -1,4 +1,4 @@
-# expect: bodies[0].shape | the body holds no particle: no lattice point of spacing 0.001 m lies inside its shape (extent 1e-05 x 1e-05 x 1e-05 m
+# expect: bodies[0].shape | holds no particle at particles.spacing = 0.001 m: no lattice point (i + 1/2) d_p of its bounding box [0, 9.999999999999999e-6] x [0, 9.999999999999999e-6] x [0, 9.999999999999999e-6] m lies inside it (a surface in mm needs scale: 1e-3)
 version: 1
 fluid: {rho: 1000}
 particles: {spacing: 0.001}

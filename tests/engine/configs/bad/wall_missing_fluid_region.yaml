@@ -1,4 +1,4 @@
-# expect: walls[0].fluid_region | missing required key 'fluid_region'
+# expect: walls[0] | a wall needs fluid_region (a shape) or patches (wall patches of the mesh)
 version: 1
 fluid: {rho: 1000}
 particles: {spacing: 0.001}

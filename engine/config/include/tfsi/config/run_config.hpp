@@ -130,7 +130,8 @@ struct BodySpec {
 // A wall: anchors are the lattice points outside fluid_region within thickness of a point inside it.
 struct WallSpec {
   std::string name;
-  ShapeSpec fluid_region;
+  std::optional<ShapeSpec> fluid_region;  // the fluid side as a shape, or
+  std::vector<std::string> patches;       // the wall patches of the fluid mesh (exactly one of the two is given)
   std::optional<ShapeSpec> region;  // anchors only inside (unset: everywhere)
   double thickness = 0;             // m; resolved (the horizon when not given)
   bool thickness_derived = false;   // true when the default rule filled it in

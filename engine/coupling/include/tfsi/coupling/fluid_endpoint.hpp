@@ -43,9 +43,11 @@ class FluidEndpoint {
   bool reaction_force() const { return engine_.solid_force == SolidForce::reaction; }
 
   // Start-up, after the hellos: the table of this mesh's boundary patches (the same on every fluid rank; the
-  // leader sends it) and this rank's faces of the open ones, face_stride doubles each, the patch as its index
-  // in the table.
-  void send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces);
+  // leader sends it), this rank's faces of the open ones (face_stride doubles each, the patch as its index in the
+  // table) and, when the engine asks (EngineHello::wall_faces), its wall faces as triangles (triangle_stride).
+  void send_boundary(const std::vector<PatchRecord>& patches, const std::vector<double>& open_faces,
+                     const std::vector<double>& wall_triangles);
+  bool wants_wall_faces() const { return engine_.wall_faces == 1; }
 
   // The regroup phase: receives every engine rank's active boxes, sends back the geometry of the local
   // cells whose bounding box overlaps any of that rank's boxes. Called once at start-up; later ones happen

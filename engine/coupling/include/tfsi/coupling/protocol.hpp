@@ -7,7 +7,8 @@
 //
 //   start-up   hello (fluid leader -> engine leader), engine hello (engine leader -> fluid leader), the
 //              boundary (fluid leader -> engine leader: the table of boundary patches; every fluid rank -> every
-//              engine rank: the faces of its open patches), then a regroup phase;
+//              engine rank: the faces of its open patches, and with EngineHello::wall_faces the triangles of its
+//              wall patches), then a regroup phase;
 //   regroup    engine ranks -> all fluid ranks: their active boxes (one per body they hold); fluid ranks ->
 //              engine ranks: the geometry (centre, volume, bounding box) of the cells overlapping any of
 //              that engine rank's boxes;
@@ -45,6 +46,7 @@ constexpr int velocity_stride = 3;   // u_f(3)
 constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
 constexpr int header_size = 14;      // doubles at the head of every step message
 constexpr int face_stride = 8;       // boundary face: patch index, centre(3), unit outward normal(3), radius
+constexpr int triangle_stride = 10;  // wall triangle: patch index, three corners (9)
 
 enum class Command : int { step = 1, stop = 2 };
 
@@ -85,7 +87,8 @@ struct EngineHello {
   // step the engine answers no step message (the fluid sends u for the diagnostics and goes on, never waiting
   // for the engine), only the stop. 0: the engine answers every step.
   std::int32_t static_solid = 0;
-  std::int32_t reserved = 0;
+  // 1: a wall is made of mesh patches (walls[].patches): the fluid also sends the triangles of every wall patch.
+  std::int32_t wall_faces = 0;
   double sharpening_parameter = 1;  // exponent m (power) or width l_w (tanh), eq. (58)
   double sharpening_threshold = 0.5;  // alpha_t (tanh), eq. (58)
   double timeout_s = 600;
@@ -155,6 +158,6 @@ void recv_from_remote_leader(MPI_Comm inter, MPI_Comm app, void* data, int bytes
 
 // Message tags.
 enum Tag : int { tag_hello = 101, tag_engine_hello = 102, tag_boxes = 103, tag_geometry = 104,
-                 tag_velocity = 105, tag_solid = 106, tag_patches = 107, tag_faces = 108 };
+                 tag_velocity = 105, tag_solid = 106, tag_patches = 107, tag_faces = 108, tag_wall_faces = 109 };
 
 }  // namespace tfsi::coupling
