@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import foamcase as fc  # noqa: E402
 
 D = 12.7e-3
@@ -168,7 +169,7 @@ X_SPLIT = 4.82e-3
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
-                relaxation=None, internal_fluid=None, stop_when="end_time"):
+                relaxation=None, internal_fluid=None, stop_when="end_time", wall_patches=False, clot_stl=None):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -180,6 +181,15 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
     relax += "" if internal_fluid is None else f", internal_fluid: {internal_fluid}"
     # Anchor layer thickness (default: the horizon, 3 layers); the paper's Fig. 10(a) may show a single layer.
     thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
+    # The wall and the clot, each from an analytic shape or (--wall-from-mesh, --clot-stl) from the mesh's wall patch
+    # and a surface file.
+    wall_text = ("    patches: [wall]" if wall_patches else
+                 f"    fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}")
+    shape_text = (f"    shape: {{type: surface, file: {clot_stl}, scale: 1.0e-3}}" if clot_stl else f"""    shape:
+      type: intersection
+      of:
+        - {{type: cylinder, base: [-1.0e-3, 0, 0], axis: [{L_CLOT + 2e-3}, 0, 0], radius: {R}}}
+        - {{type: cylinder, base: [{L_CLOT / 2}, {-R - 1e-3}, {-(R + R_CUT - H_CLOT)}], axis: [0, {D + 2e-3}, 0], radius: {R_CUT}}}""")
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
 version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}, stop_when: {stop_when}}}
@@ -189,15 +199,11 @@ pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, s
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}{relax}}}
 walls:
   - name: tube
-    fluid_region: {{type: cylinder, base: [{X0 - 1e-3}, 0, 0], axis: [{X1 - X0 + 2e-3}, 0, 0], radius: {R}}}
+{wall_text}
 {thick}{region}bodies:
   - name: clot
     kind: deformable
-    shape:
-      type: intersection
-      of:
-        - {{type: cylinder, base: [-1.0e-3, 0, 0], axis: [{L_CLOT + 2e-3}, 0, 0], radius: {R}}}
-        - {{type: cylinder, base: [{L_CLOT / 2}, {-R - 1e-3}, {-(R + R_CUT - H_CLOT)}], axis: [0, {D + 2e-3}, 0], radius: {R_CUT}}}
+{shape_text}
     material: {{law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, adhesion: {ka}, adhesion_onset: 1.03,
                adhesion_break: 1.05}}
 """ + (f"""    regions:
@@ -205,6 +211,13 @@ walls:
         shape: {{type: box, min: [{X_SPLIT}, {-R}, {-R}], max: [{L_CLOT + 1e-3}, {R}, 0]}}
         material: {SOFT}
 """ if hetero else ""))
+
+
+def write_clot_stl(folder):
+    """The clot as an STL (in mm, 0.25 mm triangles) written by gmsh (clot_stl.py); its path."""
+    import clot_stl
+    os.makedirs(folder, exist_ok=True)
+    return clot_stl.write_stl(folder, 0.25)[0]
 
 
 def read_csv(run_dir, name):
@@ -347,6 +360,10 @@ def run_one(a, ka, flow):
         tag += f"_cd{a.contact_damping:g}".replace(".", "p")
     if a.internal_fluid is not None:
         tag += f"_if{a.internal_fluid}"
+    if a.wall_from_mesh:
+        tag += "_meshwall"
+    if a.clot_stl:
+        tag += "_stl"
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -359,7 +376,8 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when)
+                relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when,
+                wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -539,6 +557,10 @@ def main():
                     help="thickness of the wall anchor layer in d_p (default: the horizon, 3 layers)")
     ap.add_argument("--hetero", action="store_true",
                     help="heterogeneous clot (Fig. 14): x > 4.82 mm soft (mu 250, beta 2, kappa 2 kPa, k_a 0); use --ka 200e3")
+    ap.add_argument("--wall-from-mesh", action="store_true",
+                    help="the wall anchors from the mesh's wall patch (walls[].patches) instead of the analytic cylinder")
+    ap.add_argument("--clot-stl", action="store_true",
+                    help="the clot from an STL of the same intersection of two cylinders (gmsh) instead of the shapes")
     ap.add_argument("--stop-when", choices=["end_time", "bodies_left"], default="end_time",
                     help="run.stop_when: bodies_left ends a run once the clot has left through the outlet")
     ap.add_argument("--demo", action="store_true",

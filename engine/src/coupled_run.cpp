@@ -123,6 +123,7 @@ class CoupledRun {
     else if (output_->last_file_time() < hello_.start_time - 1e-9 * std::max(1.0, std::fabs(hello_.start_time)))
       output_->write(*scene_, detachment_, hello_.start_time, step_, /*final_output=*/true);
     if (restart_) output_->write_exits(exits_);  // the table as of the checkpoint
+    if (!scene_->anchors().empty() || !restart_) output_->write_anchors(*scene_, app_);
     progress_ = std::make_unique<Progress>(cfg_, first_step_, hello_.end_time);
     wall0_ = std::chrono::steady_clock::now();
   }

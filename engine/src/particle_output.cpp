@@ -61,6 +61,20 @@ void ParticleOutput::write(const Scene& scene, const Detachment& detachment, dou
     while (next_time <= t + 1e-9 * std::max(1.0, std::fabs(t))) next_time += interval_;
 }
 
+void ParticleOutput::write_anchors(const Scene& scene, MPI_Comm app) {
+  int rank = 0;
+  MPI_Comm_rank(app, &rank);
+  const std::vector<double>& a = scene.anchors();
+  const std::size_t n = rank == 0 ? a.size() / 3 : 0;
+  std::vector<std::int64_t> id(n);
+  for (std::size_t k = 0; k < n; ++k) id[k] = static_cast<std::int64_t>(k);
+  output::TableView t;
+  t.count = n;
+  t.id = id.data();
+  t.columns = {{"position", a.data(), 3}};
+  writer_->write_table("anchors", t);
+}
+
 void ParticleOutput::write_exits(const std::vector<ExitRecord>& mine) {
   const std::size_t n = mine.size();
   std::vector<std::int64_t> id(n);

@@ -29,6 +29,8 @@ class ParticleOutput {
   // Writes when due (every interval, at step 0) or when `final_output` (once per time). Collective.
   void write(const Scene& scene, const Detachment& detachment, double t, long step, bool final_output = false);
 
+  // The wall anchors as the table /anchors of the particle file (written once, by rank 0's copy). Collective.
+  void write_anchors(const Scene& scene, MPI_Comm app);
   // The particles of this rank that left the fluid domain, as the table /exits of the particle file. Collective.
   void write_exits(const std::vector<ExitRecord>& mine);
 

@@ -6,9 +6,11 @@
 #include "tfsi/coupling/protocol.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <set>
 #include <string>
 
 namespace tfsi::engine {
@@ -133,15 +135,39 @@ void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary&
     if (clamps[body] && clamps[body]->contains(x)) clamped.push_back(i);
   }
   if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
+  // The deformable particles' lattice sites: an anchor there would sit on a particle (a body that pierces the wall,
+  // e.g. a clot shape that reaches past a mesh's faceted wall) and is dropped.
+  const double d = cfg_.particles.spacing;
+  const auto site = [d](const double* x) {
+    std::array<long, 3> ijk;
+    for (int k = 0; k < 3; ++k) ijk[k] = std::lround(x[k] / d - 0.5);
+    return ijk;
+  };
+  std::set<std::array<long, 3>> occupied;
+  for (std::size_t p = 0; p + 3 <= x_def.size(); p += 3) occupied.insert(site(&x_def[p]));
   std::vector<double> anchors;
   for (const auto& w : cfg_.walls) {
-    const std::vector<double> a = anchors_of(w, boundary);
+    std::vector<double> a = anchors_of(w, boundary);
+    std::size_t dropped = 0;
+    for (std::size_t k = 0; k + 3 <= a.size();) {
+      if (occupied.count(site(&a[k]))) {
+        a.erase(a.begin() + static_cast<long>(k), a.begin() + static_cast<long>(k) + 3);
+        ++dropped;
+      } else {
+        k += 3;
+      }
+    }
+    if (dropped && rank_ == 0)
+      std::printf("[tfsi engine] warning: wall '%s': %zu anchor site(s) hold particles of a deformable body (it "
+                  "reaches past the wall): those anchors are left out\n",
+                  w.name.c_str(), dropped);
     if (rank_ == 0)
       std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), a.size() / 3,
                   w.thickness);
     anchors.insert(anchors.end(), a.begin(), a.end());
   }
   if (!anchors.empty()) m.add_anchors(anchors, std::pow(cfg_.particles.spacing, 3));
+  anchors_ = anchors;
   long counts[2] = {0, 0}, global[2];
   double mass = 0.0;
   for (std::size_t i = 0; i < m.size(); ++i) {

@@ -62,6 +62,8 @@ class Scene {
   // Some deformable particle holds adhesive bonds (the clot surface damage (52) is defined).
   bool has_walls() const { return has_walls_; }
   double pd_mass() const { return pd_mass_; }  // total mass of the deformable bodies (all ranks)
+  // The wall anchors (the same on every rank), 3 per anchor, in the order of the walls.
+  const std::vector<double>& anchors() const { return anchors_; }
   // Per body: its free (not clamped) PD particles over all ranks (0 for static and prescribed bodies).
   const std::vector<long>& free_particles() const { return free_per_body_; }
   // Is coupled particle k free (a PD particle that is not clamped)?
@@ -103,6 +105,7 @@ class Scene {
   bool has_walls_ = false;
   double pd_mass_ = 0;
   std::vector<long> free_per_body_;
+  std::vector<double> anchors_;
   std::vector<std::size_t> retired_;               // local PD indices out of the coupling
   std::vector<double> drag_target_, drag_coeff_;   // advance_pd's buffers over the local PD particles
   SolidView solid_;
