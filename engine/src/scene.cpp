@@ -110,6 +110,14 @@ void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary&
   opt.stability = cfg_.pd.stability;
   opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
   pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
+  assign_materials();
+  anchors_ = make_anchors(x_def, boundary);
+  if (!anchors_.empty()) pd_->local().add_anchors(anchors_, std::pow(cfg_.particles.spacing, 3));
+  tally();
+}
+
+// Per particle the material of its body, or of the last of its regions that holds it; clamped particles at rest.
+void Scene::assign_materials() {
   pd::Model& m = pd_->local();
   region_.assign(m.size(), 0.0);
   // Each body's region and clamp shapes, built once.
@@ -135,8 +143,12 @@ void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary&
     if (clamps[body] && clamps[body]->contains(x)) clamped.push_back(i);
   }
   if (!clamped.empty()) m.set_prescribed(clamped, [](double, const pd::Vec3&) { return pd::Vec3{0.0, 0.0, 0.0}; });
-  // The deformable particles' lattice sites: an anchor there would sit on a particle (a body that pierces the wall,
-  // e.g. a clot shape that reaches past a mesh's faceted wall) and is dropped.
+}
+
+// Every wall's anchors, in the order of the walls, without those on a lattice site a deformable particle holds
+// (a body that reaches past the wall, e.g. a clot shape beyond a mesh's faceted wall): an anchor on a particle
+// would blow it away.
+std::vector<double> Scene::make_anchors(const std::vector<double>& x_def, const FluidBoundary& boundary) const {
   const double d = cfg_.particles.spacing;
   const auto site = [d](const double* x) {
     std::array<long, 3> ijk;
@@ -147,45 +159,42 @@ void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary&
   for (std::size_t p = 0; p + 3 <= x_def.size(); p += 3) occupied.insert(site(&x_def[p]));
   std::vector<double> anchors;
   for (const auto& w : cfg_.walls) {
-    std::vector<double> a = anchors_of(w, boundary);
-    std::size_t dropped = 0;
-    for (std::size_t k = 0; k + 3 <= a.size();) {
-      if (occupied.count(site(&a[k]))) {
-        a.erase(a.begin() + static_cast<long>(k), a.begin() + static_cast<long>(k) + 3);
-        ++dropped;
-      } else {
-        k += 3;
-      }
+    const std::vector<double> a = anchors_of(w, boundary);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k + 3 <= a.size(); k += 3) {
+      if (occupied.count(site(&a[k]))) continue;
+      anchors.insert(anchors.end(), a.begin() + static_cast<long>(k), a.begin() + static_cast<long>(k) + 3);
+      ++kept;
     }
-    if (dropped && rank_ == 0)
+    if (rank_ != 0) continue;
+    if (kept < a.size() / 3)
       std::printf("[tfsi engine] warning: wall '%s': %zu anchor site(s) hold particles of a deformable body (it "
                   "reaches past the wall): those anchors are left out\n",
-                  w.name.c_str(), dropped);
-    if (rank_ == 0)
-      std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), a.size() / 3,
-                  w.thickness);
-    anchors.insert(anchors.end(), a.begin(), a.end());
+                  w.name.c_str(), a.size() / 3 - kept);
+    std::printf("[tfsi engine] wall '%s': %zu anchor particles (layer %g m)\n", w.name.c_str(), kept, w.thickness);
   }
-  if (!anchors.empty()) m.add_anchors(anchors, std::pow(cfg_.particles.spacing, 3));
-  anchors_ = anchors;
+  return anchors;
+}
+
+// Clamped and wall particles, the deformable bodies' mass and free particles (all ranks).
+void Scene::tally() {
+  const pd::Model& m = pd_->local();
   long counts[2] = {0, 0}, global[2];
   double mass = 0.0;
+  std::vector<long> free_local(cfg_.bodies.size(), 0);
   for (std::size_t i = 0; i < m.size(); ++i) {
     if (!pd_->owned()[i]) continue;
     counts[0] += m.is_prescribed(i) ? 1 : 0;
     counts[1] += m.wall_fraction(i) > 0.0 ? 1 : 0;
     mass += m.material(i).rho * m.volumes()[i];
+    if (!m.is_prescribed(i)) ++free_local[static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])])];
   }
   MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
-  std::vector<long> free_local(cfg_.bodies.size(), 0);
-  for (std::size_t i = 0; i < m.size(); ++i)
-    if (pd_->owned()[i] && !m.is_prescribed(i))
-      ++free_local[static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])])];
+  MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
   free_per_body_.assign(cfg_.bodies.size(), 0);
   MPI_Allreduce(free_local.data(), free_per_body_.data(), static_cast<int>(free_local.size()), MPI_LONG, MPI_SUM, app_);
-  MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
   has_walls_ = global[1] > 0;
-  if (rank_ == 0 && (global[0] > 0 || !anchors.empty()))
+  if (rank_ == 0 && (global[0] > 0 || !anchors_.empty()))
     std::printf("[tfsi engine] deformable: %ld clamped particles, %ld wall particles (adhesive bonds on rank 0: "
                 "%zu)\n",
                 global[0], global[1], m.num_adhesive_bonds());

@@ -89,6 +89,9 @@ class Scene {
 
  private:
   void make_pd_model(const std::vector<double>& x_def, const FluidBoundary& boundary);
+  void assign_materials();
+  std::vector<double> make_anchors(const std::vector<double>& x_def, const FluidBoundary& boundary) const;
+  void tally();
   std::vector<double> anchors_of(const config::WallSpec& wall, const FluidBoundary& boundary) const;
 
   const config::RunConfig& cfg_;

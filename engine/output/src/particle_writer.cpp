@@ -163,7 +163,87 @@ struct ParticleWriter::Impl {
   void write_field(hid_t group, const FieldMeta& f, std::int64_t n_global, std::int64_t offset,
                    std::size_t n_local, const void* data);
   void write_xdmf() const;
+  // Checks this rank's view and that every rank writes the same time, step and fields; throws on all ranks.
+  void agree_on_layout(double time, std::int64_t step, const ParticleView& v) const;
+  // Rows of this rank start after those of lower ranks: its offset and the global count.
+  void layout(std::size_t n_local, std::int64_t& offset, std::int64_t& n_global) const;
+  void flush() const;
+  // Durable on disk, then listed in the sidecar (rank 0): a crash after this leaves every output readable.
+  void publish() const;
 };
+
+// Parallel file access: MPI-IO, collective metadata, locking that does not fail on NFS or Lustre.
+static hid_t parallel_access(MPI_Comm comm) {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
+  H5Pset_all_coll_metadata_ops(fapl, 1);
+  H5Pset_coll_metadata_write(fapl, 1);
+  H5Pset_file_locking(fapl, 1, 1);
+  return fapl;
+}
+
+// The fields of one output group (standard ones first, then the extras in name order), and its particle count.
+static void read_fields(hid_t group, OutputMeta& meta) {
+  std::vector<FieldMeta> extra;
+  H5G_info_t ginfo;
+  H5Gget_info(group, &ginfo);
+  for (hsize_t d = 0; d < ginfo.nlinks; ++d) {
+    char dn[256];
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, d, dn, sizeof dn, H5P_DEFAULT);
+    const detail::H5Id ds(H5Dopen2(group, dn, H5P_DEFAULT), H5Dclose);
+    const detail::H5Id sp(H5Dget_space(ds), H5Sclose);
+    hsize_t dims[2] = {0, 1};
+    const int nd = H5Sget_simple_extent_dims(sp, dims, nullptr);
+    const FieldMeta f{dn, nd == 2 ? static_cast<int>(dims[1]) : 1, std::string(dn) == "id"};
+    if (f.name == "id") meta.count = static_cast<std::int64_t>(dims[0]);
+    if (std::find(std::begin(kStandard), std::end(kStandard), f.name) == std::end(kStandard)) extra.push_back(f);
+  }
+  meta.fields = {{"id", 1, true}, {"position", 3, false}, {"velocity", 3, false}, {"displacement", 3, false},
+                 {"damage", 1, false}};
+  meta.fields.insert(meta.fields.end(), extra.begin(), extra.end());
+}
+
+void ParticleWriter::Impl::agree_on_layout(double time, std::int64_t step, const ParticleView& v) const {
+  std::string err = check_local(v);
+  const std::string sig = signature(time, step, v);
+  int len = static_cast<int>(sig.size());
+  MPI_Bcast(&len, 1, MPI_INT, 0, comm);
+  std::string root_sig(static_cast<std::size_t>(len), '\0');
+  if (rank == 0) root_sig = sig;
+  MPI_Bcast(root_sig.data(), len, MPI_CHAR, 0, comm);
+  if (err.empty() && root_sig != sig) {
+    err = "ranks disagree on time, step or extra fields (rank 0: " + root_sig + ", rank " + std::to_string(rank) +
+          ": " + sig + ")";
+  }
+  agree(comm, err);
+}
+
+void ParticleWriter::Impl::layout(std::size_t n, std::int64_t& offset, std::int64_t& n_global) const {
+  const std::int64_t n_local = static_cast<std::int64_t>(n);
+  offset = 0;
+  MPI_Exscan(&n_local, &offset, 1, MPI_INT64_T, MPI_SUM, comm);
+  if (rank == 0) offset = 0;
+  MPI_Allreduce(&n_local, &n_global, 1, MPI_INT64_T, MPI_SUM, comm);
+}
+
+void ParticleWriter::Impl::flush() const {
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + path + " failed");
+}
+
+void ParticleWriter::Impl::publish() const {
+  flush();
+  std::string err;
+  if (rank == 0) {
+    try {
+      write_xdmf();
+    } catch (const std::exception& e) {
+      err = e.what();
+      const std::string prefix = "particle output: ";
+      if (err.rfind(prefix, 0) == 0) err.erase(0, prefix.size());
+    }
+  }
+  agree(comm, err);
+}
 
 ParticleWriter::ParticleWriter(MPI_Comm comm, std::string h5_path) : impl_(std::make_unique<Impl>()) {
   MPI_Comm_dup(comm, &impl_->comm);
@@ -194,11 +274,7 @@ void ParticleWriter::Impl::create_file() {
   }
   agree(comm, err);
 
-  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-  H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
-  H5Pset_all_coll_metadata_ops(fapl, 1);
-  H5Pset_coll_metadata_write(fapl, 1);
-  H5Pset_file_locking(fapl, 1, 1);  // lock, but do not fail on file systems without flock (NFS, Lustre)
+  const hid_t fapl = parallel_access(comm);
   file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Pclose(fapl);
   if (file < 0) throw OutputError("particle output: cannot create HDF5 file " + path);
@@ -259,28 +335,12 @@ void ParticleWriter::write(double time, std::int64_t step, const ParticleView& v
   Impl& m = *impl_;
   if (m.closed) throw OutputError("particle output: write() after close() on " + m.path);
 
-  // All ranks agree on the layout before anything touches the file.
-  std::string err = check_local(v);
-  const std::string sig = signature(time, step, v);
-  int len = static_cast<int>(sig.size());
-  MPI_Bcast(&len, 1, MPI_INT, 0, m.comm);
-  std::string root_sig(static_cast<std::size_t>(len), '\0');
-  if (m.rank == 0) root_sig = sig;
-  MPI_Bcast(root_sig.data(), len, MPI_CHAR, 0, m.comm);
-  if (err.empty() && root_sig != sig) {
-    err = "ranks disagree on time, step or extra fields (rank 0: " + root_sig + ", rank " + std::to_string(m.rank) +
-          ": " + sig + ")";
-  }
-  agree(m.comm, err);
+  m.agree_on_layout(time, step, v);  // before anything touches the file
 
   if (m.file < 0) m.create_file();
 
-  // Global layout: this rank's particles start after those of lower ranks.
-  const std::int64_t n_local = static_cast<std::int64_t>(v.count);
   std::int64_t offset = 0, n_global = 0;
-  MPI_Exscan(&n_local, &offset, 1, MPI_INT64_T, MPI_SUM, m.comm);
-  if (m.rank == 0) offset = 0;
-  MPI_Allreduce(&n_local, &n_global, 1, MPI_INT64_T, MPI_SUM, m.comm);
+  m.layout(v.count, offset, n_global);
 
   OutputMeta meta{time, step, n_global, {}};
   meta.fields = {{"id", 1, true}, {"position", 3, false}, {"velocity", 3, false}, {"displacement", 3, false},
@@ -302,20 +362,8 @@ void ParticleWriter::write(double time, std::int64_t step, const ParticleView& v
     }
   }
 
-  // Make the output durable, then publish it in the sidecar.
-  if (H5Fflush(m.file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + m.path + " failed");
   m.outputs.push_back(std::move(meta));
-  err.clear();
-  if (m.rank == 0) {
-    try {
-      m.write_xdmf();
-    } catch (const std::exception& e) {
-      err = e.what();
-      const std::string prefix = "particle output: ";
-      if (err.rfind(prefix, 0) == 0) err.erase(0, prefix.size());
-    }
-  }
-  agree(m.comm, err);
+  m.publish();
 }
 
 void ParticleWriter::write_table(const std::string& name, const TableView& v) {
@@ -327,11 +375,8 @@ void ParticleWriter::write_table(const std::string& name, const TableView& v) {
     if (v.count > 0 && !c.data) err = "table " + name + ": column " + c.name + " has a null pointer";
   agree(m.comm, err);
   if (m.file < 0) m.create_file();
-  const std::int64_t n_local = static_cast<std::int64_t>(v.count);
   std::int64_t offset = 0, n_global = 0;
-  MPI_Exscan(&n_local, &offset, 1, MPI_INT64_T, MPI_SUM, m.comm);
-  if (m.rank == 0) offset = 0;
-  MPI_Allreduce(&n_local, &n_global, 1, MPI_INT64_T, MPI_SUM, m.comm);
+  m.layout(v.count, offset, n_global);
   const std::string gname = "/" + name;
   if (H5Lexists(m.file, gname.c_str(), H5P_DEFAULT) > 0) H5Ldelete(m.file, gname.c_str(), H5P_DEFAULT);
   {
@@ -340,7 +385,7 @@ void ParticleWriter::write_table(const std::string& name, const TableView& v) {
     m.write_field(group, {"id", 1, true}, n_global, offset, v.count, v.id);
     for (const auto& c : v.columns) m.write_field(group, {c.name, c.components, false}, n_global, offset, v.count, c.data);
   }
-  if (H5Fflush(m.file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + m.path + " failed");
+  m.flush();
 }
 
 double ParticleWriter::last_output_time() const {
@@ -355,11 +400,7 @@ void ParticleWriter::resume(double keep_until) {
   MPI_Bcast(&exists, 1, MPI_INT, 0, m.comm);
   if (!exists) return;
 
-  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-  H5Pset_fapl_mpio(fapl, m.comm, MPI_INFO_NULL);
-  H5Pset_all_coll_metadata_ops(fapl, 1);
-  H5Pset_coll_metadata_write(fapl, 1);
-  H5Pset_file_locking(fapl, 1, 1);
+  const hid_t fapl = parallel_access(m.comm);
   m.file = H5Fopen(m.path.c_str(), H5F_ACC_RDWR, fapl);
   H5Pclose(fapl);
   if (m.file < 0) throw OutputError("particle output: cannot reopen " + m.path + " to continue it (restart)");
@@ -382,38 +423,13 @@ void ParticleWriter::resume(double keep_until) {
       drop.push_back(name);
       continue;
     }
-    std::vector<FieldMeta> extra;
-    H5G_info_t ginfo;
-    H5Gget_info(g, &ginfo);
-    for (hsize_t d = 0; d < ginfo.nlinks; ++d) {
-      char dn[256];
-      H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, d, dn, sizeof dn, H5P_DEFAULT);
-      const detail::H5Id ds(H5Dopen2(g, dn, H5P_DEFAULT), H5Dclose);
-      const detail::H5Id sp(H5Dget_space(ds), H5Sclose);
-      hsize_t dims[2] = {0, 1};
-      const int nd = H5Sget_simple_extent_dims(sp, dims, nullptr);
-      const FieldMeta f{dn, nd == 2 ? static_cast<int>(dims[1]) : 1, std::string(dn) == "id"};
-      if (f.name == "id") meta.count = static_cast<std::int64_t>(dims[0]);
-      if (std::find(std::begin(kStandard), std::end(kStandard), f.name) == std::end(kStandard)) extra.push_back(f);
-    }
-    meta.fields = {{"id", 1, true}, {"position", 3, false}, {"velocity", 3, false}, {"displacement", 3, false},
-                   {"damage", 1, false}};
-    meta.fields.insert(meta.fields.end(), extra.begin(), extra.end());
+    read_fields(g, meta);
     m.outputs.push_back(std::move(meta));
   }
   for (const std::string& name : drop)
     if (H5Ldelete(steps, name.c_str(), H5P_DEFAULT) < 0)
       throw OutputError("particle output: cannot remove /steps/" + name + " from " + m.path);
-  if (H5Fflush(m.file, H5F_SCOPE_GLOBAL) < 0) throw OutputError("particle output: flushing " + m.path + " failed");
-  std::string err;
-  if (m.rank == 0) {
-    try {
-      m.write_xdmf();
-    } catch (const std::exception& e) {
-      err = e.what();
-    }
-  }
-  agree(m.comm, err);
+  m.publish();
 }
 
 void ParticleWriter::close() {
