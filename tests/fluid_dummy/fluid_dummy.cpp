@@ -208,6 +208,126 @@ bool read_state(const std::string& path, cpl::SolidCellFields& s, std::vector<do
   return true;
 }
 
+// The stand-in fluid of one rank: its slab of the mesh, the prescribed velocity and the coupling's fields.
+class DummyFluid {
+ public:
+  DummyFluid(const Options& o, MPI_Comm app, cpl::FluidEndpoint& endpoint, int rank, int ranks)
+      : o_(o), app_(app), endpoint_(endpoint), rank_(rank), mesh_(make_mesh(o, rank, ranks)), cells_(mesh_.view()) {
+    const std::size_t n = cells_.n;
+    solid_.alpha.assign(n, 0.0);
+    solid_.us.assign(3 * n, 0.0);
+    solid_.g.assign(n, 0.0);
+    u_.assign(3 * n, 0.0);
+    c_.assign(n, 0.0);
+    sent_.assign(3 * n, 0.0);
+  }
+
+  // Start-up: the boundary, the coupling fields of the start time if written there (a restart), the regroup.
+  void start() {
+    send_boundary(endpoint_, o_, mesh_);
+    const bool restored = !o_.state_dir.empty() && read_state(state_path(o_, rank_, o_.start), solid_, c_);
+    if (restored && rank_ == 0) std::printf("tfsi-fluid-dummy: read the coupling fields of t = %g s\n", o_.start);
+    endpoint_.regroup(cells_);
+    if (restored) {
+      velocity_at(o_.start);
+      forcing_ = measure();
+    }
+  }
+
+  // The time loop, as OpenFOAM's: an exchange before each step, the stop at the end time or when asked.
+  double run() {
+    double t = o_.start;
+    for (long index = 0;; ++index) {
+      velocity_at(t);
+      cpl::StepHeader h = header(index, t);
+      if (t >= o_.end - 0.5 * o_.dt || endpoint_.stop_requested()) {
+        if (endpoint_.stop_requested()) {  // written, as OpenFOAM's stopAt writeNow
+          h.write_time = 1;
+          save(t);
+        }
+        endpoint_.stop(h, cells_);
+        return t;
+      }
+      if (index == o_.fail_step) cpl::abort_job("tfsi fluid dummy", "fault injected by --fail-step", 9);
+      endpoint_.exchange(h, sent_velocity(), cells_, solid_);
+      solve();
+      t += o_.dt;
+    }
+  }
+
+ private:
+  void velocity_at(double time) {
+    const double ramp = o_.ramp > 0 ? std::min(1.0, time / o_.ramp) : 1.0;
+    for (std::size_t i = 0; i < cells_.n; ++i) {
+      const double z = mesh_.centre[3 * i + 2] - o_.lo[2];
+      for (int k = 0; k < 3; ++k) u_[3 * i + k] = ramp * (o_.flow[k] + (k == 0 ? o_.shear * z : 0.0));
+    }
+  }
+
+  cpl::StepHeader header(long index, double t) {
+    cpl::StepHeader h;
+    h.time_index = static_cast<double>(index);
+    h.time = t;
+    h.dt = o_.dt_change_step >= 0 && index >= o_.dt_change_step ? o_.dt * o_.dt_factor : o_.dt;
+    h.solid_slip = forcing_.slip;
+    h.solid_cells = static_cast<double>(forcing_.solid_cells);
+    for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing_.force[k];
+    h.fluid_power = forcing_.power;
+    if (o_.write_interval > 0 && index > 0) {
+      const double k = (t - o_.start) / o_.write_interval;
+      h.write_time = std::fabs(k - std::round(k)) < 1e-6 ? 1 : 0;
+      if (h.write_time) save(t);
+    }
+    return h;
+  }
+
+  // OpenFOAM names a time directory by the time rounded to its precision: so does the dummy.
+  void save(double t) const {
+    if (!o_.state_dir.empty()) write_state(state_path(o_, rank_, std::stod(std::to_string(t))), solid_, c_);
+  }
+
+  const double* sent_velocity() {
+    if (!endpoint_.reaction_force()) return u_.data();
+    cpl::reaction_velocity(cells_.n, u_.data(), solid_.us.data(), c_.data(), solid_.alpha.data(), o_.dt, sent_.data());
+    return sent_.data();
+  }
+
+  // The "solve" of the step: the forcing coefficient of a row with A_P = 1/dt, and its diagnostics.
+  void solve() {
+    const double g_max = endpoint_.engine().g_max;
+    for (std::size_t i = 0; i < cells_.n; ++i) {
+      const double gi = std::min(solid_.g[i], g_max);
+      c_[i] = gi > 0 ? cpl::forcing_coefficient(gi, 1.0 / o_.dt, mesh_.volume[i]) / mesh_.volume[i] : 0.0;
+    }
+    forcing_ = measure();
+  }
+
+  // The forcing's diagnostics over all fluid ranks (the header of the next step carries them).
+  cpl::ForcingSums measure() const {
+    const cpl::ForcingSums local = cpl::forcing_sums(cells_.n, u_.data(), solid_.us.data(), c_.data(),
+                                                     solid_.alpha.data(), mesh_.volume.data());
+    double sums[5] = {local.force[0], local.force[1], local.force[2], local.power, static_cast<double>(local.solid_cells)};
+    double global[5];
+    cpl::ForcingSums f;
+    MPI_Allreduce(sums, global, 5, MPI_DOUBLE, MPI_SUM, app_);
+    MPI_Allreduce(&local.slip, &f.slip, 1, MPI_DOUBLE, MPI_MAX, app_);
+    for (int k = 0; k < 3; ++k) f.force[k] = global[k];
+    f.power = global[3];
+    f.solid_cells = static_cast<long>(global[4]);
+    return f;
+  }
+
+  const Options& o_;
+  MPI_Comm app_;
+  cpl::FluidEndpoint& endpoint_;
+  int rank_;
+  const Mesh mesh_;
+  const cpl::LocalCells cells_;
+  cpl::SolidCellFields solid_;
+  std::vector<double> u_, c_, sent_;
+  cpl::ForcingSums forcing_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -218,7 +338,6 @@ int main(int argc, char** argv) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(app, &rank);
   MPI_Comm_size(app, &ranks);
-
   cpl::FluidHello hello;
   hello.n_fluid_ranks = ranks;
   hello.start_time = o.start;
@@ -227,88 +346,9 @@ int main(int argc, char** argv) {
   hello.write_interval = o.write_interval > 0 ? o.write_interval : -1;
   std::snprintf(hello.case_dir, sizeof hello.case_dir, "(fluid dummy)");
   cpl::FluidEndpoint endpoint(app, inter, hello);
-
-  const Mesh mesh = make_mesh(o, rank, ranks);
-  const cpl::LocalCells cells = mesh.view();
-  send_boundary(endpoint, o, mesh);
-  const std::size_t n = cells.n;
-  cpl::SolidCellFields solid;
-  solid.alpha.assign(n, 0.0);
-  solid.us.assign(3 * n, 0.0);
-  solid.g.assign(n, 0.0);
-  std::vector<double> u(3 * n), c(n, 0.0), sent(3 * n);
-  const double g_max = endpoint.engine().g_max;
-  const bool restored = !o.state_dir.empty() && read_state(state_path(o, rank, o.start), solid, c);
-  if (restored && rank == 0) std::printf("tfsi-fluid-dummy: read the coupling fields of t = %g s\n", o.start);
-  endpoint.regroup(cells);
-
-  // The forcing's diagnostics over all fluid ranks (the header of the next step carries them).
-  auto measure = [&](const std::vector<double>& u_now) {
-    const cpl::ForcingSums local = cpl::forcing_sums(n, u_now.data(), solid.us.data(), c.data(), solid.alpha.data(),
-                                                     mesh.volume.data());
-    double sums[5] = {local.force[0], local.force[1], local.force[2], local.power, static_cast<double>(local.solid_cells)};
-    double global[5];
-    cpl::ForcingSums f;
-    MPI_Allreduce(sums, global, 5, MPI_DOUBLE, MPI_SUM, app);
-    MPI_Allreduce(&local.slip, &f.slip, 1, MPI_DOUBLE, MPI_MAX, app);
-    for (int k = 0; k < 3; ++k) f.force[k] = global[k];
-    f.power = global[3];
-    f.solid_cells = static_cast<long>(global[4]);
-    return f;
-  };
-  auto velocity_at = [&](double time) {
-    const double ramp = o.ramp > 0 ? std::min(1.0, time / o.ramp) : 1.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double z = mesh.centre[3 * i + 2] - o.lo[2];
-      for (int k = 0; k < 3; ++k) u[3 * i + k] = ramp * (o.flow[k] + (k == 0 ? o.shear * z : 0.0));
-    }
-  };
-  double t = o.start;
-  cpl::ForcingSums forcing;
-  if (restored) {
-    velocity_at(t);
-    forcing = measure(u);
-  }
-  for (long index = 0;; ++index) {
-    velocity_at(t);
-    cpl::StepHeader h;
-    h.time_index = static_cast<double>(index);
-    h.time = t;
-    h.dt = o.dt_change_step >= 0 && index >= o.dt_change_step ? o.dt * o.dt_factor : o.dt;
-    h.solid_slip = forcing.slip;
-    h.solid_cells = static_cast<double>(forcing.solid_cells);
-    for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing.force[k];
-    h.fluid_power = forcing.power;
-    if (o.write_interval > 0 && index > 0) {
-      const double k = (t - o.start) / o.write_interval;
-      h.write_time = std::fabs(k - std::round(k)) < 1e-6 ? 1 : 0;
-      // OpenFOAM names a time directory by the time rounded to its precision: so does the dummy.
-      if (h.write_time && !o.state_dir.empty()) write_state(state_path(o, rank, std::stod(std::to_string(t))), solid, c);
-    }
-    // The end: the case's end time, or the step after the engine asked for it (written, as OpenFOAM's writeNow).
-    if (t >= o.end - 0.5 * o.dt || endpoint.stop_requested()) {
-      if (endpoint.stop_requested()) {
-        h.write_time = 1;
-        if (!o.state_dir.empty()) write_state(state_path(o, rank, std::stod(std::to_string(t))), solid, c);
-      }
-      endpoint.stop(h, cells);
-      break;
-    }
-    if (index == o.fail_step) cpl::abort_job("tfsi fluid dummy", "fault injected by --fail-step", 9);
-    const double* send = u.data();
-    if (endpoint.reaction_force()) {
-      cpl::reaction_velocity(n, u.data(), solid.us.data(), c.data(), solid.alpha.data(), o.dt, sent.data());
-      send = sent.data();
-    }
-    endpoint.exchange(h, send, cells, solid);
-    // The "solve" of the step: the forcing coefficient of a row with A_P = 1/dt, and its diagnostics.
-    for (std::size_t i = 0; i < n; ++i) {
-      const double gi = std::min(solid.g[i], g_max);
-      c[i] = gi > 0 ? cpl::forcing_coefficient(gi, 1.0 / o.dt, mesh.volume[i]) / mesh.volume[i] : 0.0;
-    }
-    forcing = measure(u);
-    t += o.dt;
-  }
+  DummyFluid fluid(o, app, endpoint, rank, ranks);
+  fluid.start();
+  const double t = fluid.run();
   MPI_Comm_free(&inter);
   MPI_Comm_free(&app);
   MPI_Finalize();
