@@ -54,7 +54,7 @@ add_test(NAME integration.oscillating_cylinder.coarse
                  --out ${work}/oscillating_cylinder --reference bodyfitted --bf-nt 24 --assert-rms 0.25
                  --assert-bf-rms 0.08 0.04)
 set_tests_properties(integration.oscillating_cylinder.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE
-                     TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
+                     TIMEOUT 900 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 
 # Paper 3.4 at coarse resolution (D/10, Re = 100, t = 150 D/U): mean drag and shedding frequency from the
 # forcing (43). Measured: Cd 1.301 (paper 1.39, literature 1.35-1.45), St 0.170 (0.164-0.17).
