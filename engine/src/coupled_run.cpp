@@ -394,7 +394,7 @@ class CoupledRun {
     if (any_exits_) output_->write_exits(exits_);
     write_summary(s);
     if (rank_ == 0) {
-      print_cost(cost_, step_ - first_step_);
+      print_cost(cost_, step_ - first_step_, transfer_.total_stencil_builds());
       std::printf("[tfsi engine] stop received at t = %g s after %ld steps; output in %s\n", s.fluid.time, step_,
                   cfg_.run.output_dir.c_str());
       if (interrupted_)
@@ -604,7 +604,7 @@ class CoupledRun {
     int code = failure ? failure->code : 0;
     MPI_Bcast(&code, 1, MPI_INT, first, app_);
     output_->write(*scene_, detachment_, t, step, /*final_output=*/true);
-    if (rank_ == 0) print_cost(cost_, step - first_step_);
+    if (rank_ == 0) print_cost(cost_, step - first_step_, transfer_.total_stencil_builds());
     MPI_Barrier(app_);
     if (rank_ == first) cpl::abort_job(side, failure->message, code);
     MPI_Barrier(app_);  // the abort ends this rank too

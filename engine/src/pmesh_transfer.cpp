@@ -44,6 +44,7 @@ const interp::ParticleStencil& PMeshTransfer::stencil(const double* x, std::size
     stencil_x_.assign(x, x + 3 * n);
     stencil_valid_ = true;
     ++stencil_builds_;
+    ++total_stencil_builds_;
   }
   return stencil_;
 }

@@ -46,6 +46,7 @@ class PMeshTransfer {
   double pmesh_volume() const { return pmesh_.volume(); }
   // How many particle stencils were built since the last rebuild() (each distinct set of positions once).
   long stencil_builds() const { return stencil_builds_; }
+  long total_stencil_builds() const { return total_stencil_builds_; }  // over every rebuild
 
  private:
   std::vector<std::size_t> offset_;  // first cell of each fluid rank in the concatenated list
@@ -60,7 +61,7 @@ class PMeshTransfer {
   mutable interp::ParticleStencil stencil_;
   mutable std::vector<double> stencil_x_;
   mutable bool stencil_valid_ = false;
-  mutable long stencil_builds_ = 0;
+  mutable long stencil_builds_ = 0, total_stencil_builds_ = 0;
 };
 
 }  // namespace tfsi::engine

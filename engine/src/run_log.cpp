@@ -96,13 +96,13 @@ void Progress::print(long step, double t, double dt, long cells, double slip, co
   std::fflush(stdout);
 }
 
-void print_cost(const CostSplit& cost, long steps) {
+void print_cost(const CostSplit& cost, long steps, long stencils) {
   const double n = std::max<double>(1.0, static_cast<double>(steps));
   const double* s = cost.seconds;
   std::printf("[tfsi engine] cost per step (engine rank 0): fluid %.3g ms, exchange + interpolation %.3g ms, "
-              "PD %.3g ms, other %.3g ms; PD / fluid = %.2f\n",
+              "PD %.3g ms, other %.3g ms; PD / fluid = %.2f; particle stencils per step %.2f\n",
               1e3 * s[CostSplit::wait] / n, 1e3 * s[CostSplit::transfer] / n, 1e3 * s[CostSplit::pd] / n,
-              1e3 * s[CostSplit::other] / n, s[CostSplit::pd] / std::max(s[CostSplit::wait], 1e-12));
+              1e3 * s[CostSplit::other] / n, s[CostSplit::pd] / std::max(s[CostSplit::wait], 1e-12), stencils / n);
   std::fflush(stdout);
 }
 

@@ -70,7 +70,8 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-void print_cost(const CostSplit& cost, long steps);
+// stencils: particle stencils built (pmesh_transfer), per step in the line.
+void print_cost(const CostSplit& cost, long steps, long stencils);
 
 struct RunSummary {
   std::string run;
