@@ -84,6 +84,25 @@ void print_warnings(const config::RunConfig& cfg, const SceneEstimate& s) {
                   b.name.c_str(), cfg.particles.spacing);
 }
 
+// The config of the command line, or its error on stderr.
+bool load_or_report(const InspectArgs& a, config::RunConfig& cfg) {
+  try {
+    cfg = load(a);
+    return true;
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return false;
+  }
+}
+
+EstimateOptions estimate_options(const InspectArgs& a) {
+  EstimateOptions opt;
+  opt.engine_ranks = a.engine_ranks;
+  opt.domain = a.domain;
+  opt.cell_size = a.cell_size;
+  return opt;
+}
+
 }  // namespace
 
 bool parse_inspect_args(const std::vector<std::string>& args, InspectArgs& out) {
@@ -133,16 +152,8 @@ bool parse_inspect_args(const std::vector<std::string>& args, InspectArgs& out) 
 
 int check_command(const InspectArgs& a) {
   config::RunConfig cfg;
-  try {
-    cfg = load(a);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
-  EstimateOptions opt;
-  opt.engine_ranks = a.engine_ranks;
-  opt.domain = a.domain;
-  opt.cell_size = a.cell_size;
+  if (!load_or_report(a, cfg)) return 2;
+  const EstimateOptions opt = estimate_options(a);
   const SceneEstimate s = estimate_scene(cfg, opt);
   const MemoryEstimate mem = estimate_memory(s, a.engine_ranks);
   const Limit limit = memory_limit(cfg);
@@ -172,16 +183,8 @@ int check_command(const InspectArgs& a) {
 
 int info_command(const InspectArgs& a) {
   config::RunConfig cfg;
-  try {
-    cfg = load(a);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
-  EstimateOptions opt;
-  opt.engine_ranks = a.engine_ranks;
-  opt.domain = a.domain;
-  opt.cell_size = a.cell_size;
+  if (!load_or_report(a, cfg)) return 2;
+  const EstimateOptions opt = estimate_options(a);
   const SceneEstimate s = estimate_scene(cfg, opt);
   const MemoryEstimate mem = estimate_memory(s, a.engine_ranks);
   std::printf("run '%s' (%s)\n  d_p = %g m, horizon %g m (%g d_p), fluid rho = %g kg/m^3\n", cfg.run.name.c_str(),
