@@ -84,6 +84,11 @@ add_test(NAME integration.tobin.outflow
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/outflow_test.py --tfsi ${CMAKE_BINARY_DIR}/bin/tfsi
                  --work ${work}/outflow)
 set_tests_properties(integration.tobin.outflow PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+# The same clot pushed through the upper wall (anchors on the lower half only): exit 7 naming the particle. 40 s.
+add_test(NAME integration.tobin.through_wall
+         COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/outflow_test.py --tfsi ${CMAKE_BINARY_DIR}/bin/tfsi
+                 --work ${work}/through_wall --through-wall)
+set_tests_properties(integration.tobin.through_wall PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 
 # Issue 18: the launcher as users and schedulers drive it (force safety, option errors, SIGINT / SIGTERM, restart,
 # naming, the memory limit, cases that are not pimpleFoam cases), and the size estimate against the engine's counts.

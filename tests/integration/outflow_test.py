@@ -9,13 +9,19 @@ first and last exit times, after the detachment, and the particle file's /exits 
 the outlet plane; every particle is in every output up to its exit time and in none after; the first run ends one
 step after the last particle left; and its outputs equal the other run's at every common time bit for bit.
 
-usage: outflow_test.py --tfsi build/bin/tfsi --work DIR
+With --through-wall instead: the same clot with anchors on the lower half of the tube wall only; the reaction force
+lifts the detached clot to the top, and with nothing to collide with there it is pushed through the upper wall.
+Checks: the job ends non-zero (exit 7) promptly, the message names the particle, its body, where it is (outside
+the tube) and that it did not leave through an exit patch, and the particle output stays readable.
+
+usage: outflow_test.py --tfsi build/bin/tfsi --work DIR [--through-wall]
 """
 import argparse
 import json
 import os
 import shutil
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -36,17 +42,27 @@ def check(cond, what):
         failures.append(what)
 
 
-def run(work, name, stop_when, t_end=0.11):
+def run(work, name, stop_when, t_end=0.11, lower_anchors_only=False):
     src = os.path.join(work, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     dp, n, dx, ka = 0.8e-3, 8, 1e-3, 4e3
     table = tobin.flow_table("5", t_end, 0.02)
     dt = 5e-4
     tobin.make_case(os.path.join(src, "case"), n, dx, t_end, dt, 0.005, table)
-    tobin.make_config(os.path.join(src, "run.yaml"), "clot", dp, ka, 0.005, 1.0, stop_when=stop_when)
+    config = os.path.join(src, "run.yaml")
+    tobin.make_config(config, "clot", dp, ka, 0.005, 1.0, stop_when=stop_when)
     out = os.path.join(work, name)
     shutil.rmtree(out, ignore_errors=True)
-    wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), out)
+    if lower_anchors_only:
+        import subprocess
+        import yaml
+        c = yaml.safe_load(open(config))
+        c["walls"][0]["region"]["max"][2] = 0.0  # no anchors above z = 0
+        yaml.safe_dump(c, open(config, "w"))
+        t0 = time.time()
+        p = subprocess.run([fc.TFSI, "run", "-o", out, os.path.join(src, "case"), config], capture_output=True, text=True)
+        return p, time.time() - t0, out
+    wall = fc.run_tfsi(os.path.join(src, "case"), config, out)
     print(f"{name}: {wall:.1f} s", flush=True)
     return out
 
@@ -63,13 +79,32 @@ def outputs(out):
     return res, exits
 
 
+def through_wall(work):
+    import re
+    p, wall, out = run(work, "through_wall", "end_time", t_end=0.12, lower_anchors_only=True)
+    text = p.stderr + open(os.path.join(out, "log.tfsi")).read()
+    m = re.search(r"particle (\d+) \(body 'clot'\) at \(([-\d.e]+), ([-\d.e]+), ([-\d.e]+)\) m has left the fluid domain", text)
+    r = float(np.hypot(float(m.group(3)), float(m.group(4)))) if m else 0.0
+    print(f"through the wall: status {p.returncode} after {wall:.1f} s; {m.group(0) if m else '(no message)'}")
+    check(p.returncode == 7, f"the job ends with exit 7 ({p.returncode})")
+    check(m is not None and r > tobin.R, f"the message names the particle, its body and its place, outside the tube (r = {r * 1e3:.3f} mm)")
+    check("not through an exit patch (exits: inlet, outlet)" in text, "... and says it did not leave through an exit patch")
+    with h5py.File(os.path.join(out, "output", "clot.h5"), "r") as f:
+        check(len(f["steps"]) > 1, f"the particle output stays readable ({len(f['steps'])} outputs)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
+    ap.add_argument("--through-wall", action="store_true", help="the clot pushed through the upper wall instead")
     a = ap.parse_args()
     fc.TFSI = a.tfsi
     os.makedirs(a.work, exist_ok=True)
+    if a.through_wall:
+        through_wall(a.work)
+        print("FAILED: " + "; ".join(failures) if failures else "all checks passed")
+        sys.exit(1 if failures else 0)
     early = run(a.work, "stop_when_left", "bodies_left")  # exits non-zero (SystemExit) if the job fails
     full = run(a.work, "to_end_time", "end_time")
     check(True, "both jobs exit 0")
