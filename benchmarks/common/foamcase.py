@@ -74,13 +74,14 @@ PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogona
           'tfsiForcing { type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); }\n')
 
 
-def control_dict(case, t_end, dt, write_control, write_interval):
+def control_dict(case, t_end, dt, write_control, write_interval, extra_functions=""):
+    """extra_functions: more function-object entries after tfsi (OpenFOAM dictionary text)."""
     write(f"{case}/system/controlDict", HEADER % ("dictionary", "controlDict") + f"""
 application pimpleFoam; startFrom startTime; startTime 0; stopAt endTime; endTime {t_end};
 deltaT {dt}; writeControl {write_control}; writeInterval {write_interval}; purgeWrite 0; writeFormat ascii;
 writePrecision 12; timeFormat general; timePrecision 10; runTimeModifiable false;
 libs ("libtfsiFoamAdapter.so");
-functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} }}
+functions {{ tfsi {{ type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }} {extra_functions}}}
 """)
 
 

@@ -10,14 +10,16 @@ kappa = 10 kPa, neutrally buoyant. Adhesion (46)-(49) to the wall anchors (the l
 the tube) with s1a = 1.03, s2a = 1.05 and k_a per run; collision (50) with r_c = 0.55 d_p, k_b = 100 kappa.
 
 Flow: `ramp` is (51): 4 L/min until 0.2 s, then +0.25 L/min per 0.1 s to 5.5 L/min at 0.8 s; a number is
-a constant flow rate in L/min. Every flow starts from rest over the first `--startup` seconds (a linear
+a constant flow rate in L/min; `waveform` is a pulsatile table (--waveform, default the carotid-like shape in
+benchmarks/reference, scaled to --waveform-mean 5 L/min at --waveform-period 0.92 s), imposed by
+flowRateInletVelocity with that table. Every flow starts from rest over the first `--startup` seconds (a linear
 rise; the paper states none).
 
 Outputs per run (RUN/output): <name>.h5/.xdmf (positions, velocity, damage, von Mises stress, surface
 damage d_G(x_P) and detachment time per particle), <name>_coupling.csv (d_G(t) in column surface_damage),
 and from --plot: d_G(t) (Fig. 10(d) / 13(a)), detachment time along the clot's axis (Fig. 13(b)).
 
-usage: tobin.py [--ka 60e3] [--flow ramp] [--dp 0.5e-3] [--n 16] [--t-end 1.0] [--out DIR] [--plot PREFIX]
+usage: tobin.py [--ka 60e3] [--flow ramp|waveform|Q] [--waveform FILE] [--dp 0.5e-3] [--n 16] [--t-end 1.0] [--out DIR] [--plot PREFIX]
        tobin.py --paper --write-only --out DIR     # the paper's resolution (d_p = 0.2 mm), for big machines
 """
 import argparse
@@ -53,10 +55,33 @@ LPM = 1e-3 / 60.0           # 1 L/min in m^3/s
 DEMO_KA, DEMO_T_END = 4e3, 0.15
 
 
-def flow_table(flow, t_end, startup):
-    """(t, phi [m^3/s]) points of the inflow; (51) for 'ramp'."""
+# The pulsatile inflow (issue 20): a normalised carotid-like waveform (benchmarks/reference/README.md: synthetic,
+# grade C), scaled to a mean flow rate and a period.
+WAVEFORM = os.path.join(fc.REFERENCE, "pulsatile_carotid_waveform.csv")
+WAVEFORM_MEAN, WAVEFORM_PERIOD = 5.0, 0.92   # L/min, s
+
+
+def read_waveform(path):
+    """(t/T, q/q_mean) of a waveform CSV (two columns, '#' comments, a header line), normalised to mean 1."""
+    rows = [l.split(",") for l in open(path) if l.strip() and not l.startswith("#")]
+    data = np.array([[float(a), float(b)] for a, b in rows[1:]])
+    ph, q = data[:, 0], data[:, 1]
+    if not (ph[0] == 0.0 and abs(ph[-1] - 1.0) < 1e-12 and np.all(np.diff(ph) > 0)):
+        sys.exit(f"{path}: t_over_T must rise from 0 to 1")
+    return ph, q / np.trapz(q, ph)
+
+
+def flow_table(flow, t_end, startup, waveform=None, mean=None, period=None):
+    """(t, phi [m^3/s]) points of the inflow; (51) for 'ramp'; for 'waveform' the cycles of the waveform file
+    (default WAVEFORM) at a mean of `mean` L/min and the period `period` s."""
     if flow == "ramp":
         pts = [(0.0, 4.0), (0.2, 4.0), (0.8, 5.5), (max(t_end, 1.0) + 1.0, 5.5)]
+    elif flow == "waveform":
+        ph, q = read_waveform(waveform or WAVEFORM)
+        mean, period = mean or WAVEFORM_MEAN, period or WAVEFORM_PERIOD
+        cycles = int(math.ceil((max(t_end, 1.0) + 1.0) / period))
+        pts = [(0.0, mean * q[0])] + [((c + f) * period, mean * v) for c in range(cycles)
+                                      for f, v in zip(ph[1:], q[1:])]
     else:
         q = float(flow)
         pts = [(0.0, q), (max(t_end, 1.0) + 1.0, q)]
@@ -116,10 +141,94 @@ boundary
     return dict(cells=(n * n + 4 * n * nr) * (nx_up + nx_mid + nx_dn), dx_mid=dx_mid, dx_wall=0.5 * math.pi * R / n)
 
 
-def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None):
+# Fluids (issue 20). pbs: the paper's (rho 1000, nu 1e-6). blood: Newtonian blood at the high-shear viscosity of the
+# Carreau fit below (3.45 mPa s), rho 1060. carreau: shear-thinning blood, OpenFOAM's BirdCarreau
+# nu = nuInf + (nu0 - nuInf) (1 + (k gamma_dot)^2)^((n - 1)/2) with Cho & Kensey's (1991) parameters for human
+# blood: mu0 = 0.056 Pa s, muInf = 0.00345 Pa s, lambda = 3.313 s, n = 0.3568 (Biorheology 28, 241-262), divided by
+# rho 1060 (kinematic, as OpenFOAM's incompressible solvers take them).
+BLOOD_RHO = 1060.0
+CARREAU = dict(mu0=0.056, mu_inf=0.00345, lam=3.313, n=0.3568)
+FLUIDS = ("pbs", "blood", "carreau")
+
+
+def fluid_rho(fluid):
+    return RHO if fluid == "pbs" else BLOOD_RHO
+
+
+def transport_text(fluid):
+    if fluid == "pbs":
+        return f"transportModel Newtonian; nu {NU};\n"
+    nu_inf = CARREAU["mu_inf"] / BLOOD_RHO
+    if fluid == "blood":
+        return f"transportModel Newtonian; nu {nu_inf:.6g};\n"
+    return (f"transportModel BirdCarreau;\nnu {nu_inf:.6g};  // not read by BirdCarreau\n"
+            f"BirdCarreauCoeffs\n{{\n    nu0 [0 2 -1 0 0 0 0] {CARREAU['mu0'] / BLOOD_RHO:.6g};\n"
+            f"    nuInf [0 2 -1 0 0 0 0] {nu_inf:.6g};\n    k [0 0 1 0 0 0 0] {CARREAU['lam']};\n"
+            f"    n [0 0 0 0 0 0 0] {CARREAU['n']};\n}}\n")
+
+
+# Turbulence (issue 20): laminar (the paper's), LES (WALE or Smagorinsky, the cube-root-volume filter width) or RANS
+# k-omega SST, all OpenFOAM v1912's own models in constant/turbulenceProperties; wall functions at the tube wall.
+TURBULENCE = ("laminar", "wale", "smagorinsky", "komegasst")
+
+
+def turbulence_files(case, model, table, nu):
+    """constant/turbulenceProperties and the model's fields in 0/ (nut; k and omega for SST)."""
+    hdr = fc.HEADER % ("dictionary", "turbulenceProperties")
+    if model == "laminar":
+        fc.write(f"{case}/constant/turbulenceProperties", hdr + "simulationType laminar;\n")
+        return
+    if model in ("wale", "smagorinsky"):
+        les = "WALE" if model == "wale" else "Smagorinsky"
+        fc.write(f"{case}/constant/turbulenceProperties", hdr + f"""
+simulationType LES;
+LES
+{{
+    LESModel {les}; turbulence on; printCoeffs on;
+    delta cubeRootVol; cubeRootVolCoeffs {{ deltaCoeff 1; }}
+}}
+""")
+    else:
+        fc.write(f"{case}/constant/turbulenceProperties", hdr + """
+simulationType RAS;
+RAS { RASModel kOmegaSST; turbulence on; printCoeffs on; }
+""")
+    wall_nut = "nutUSpaldingWallFunction" if model != "komegasst" else "nutkWallFunction"
+    fc.write(f"{case}/0/nut", fc.HEADER % ("volScalarField", "nut") + f"""
+dimensions [0 2 -1 0 0 0 0]; internalField uniform 0;
+boundaryField {{ inlet {{ type calculated; value uniform 0; }} outlet {{ type calculated; value uniform 0; }}
+                wall {{ type {wall_nut}; value uniform 0; }} }}
+""")
+    if model == "komegasst":
+        # Inlet turbulence: 5 % intensity of the mean velocity at the largest flow rate of the table, mixing
+        # length 0.07 D; k and omega start there everywhere.
+        u = max(q for _, q in table) / (math.pi * R * R)
+        k = 1.5 * (0.05 * u) ** 2
+        om = math.sqrt(k) / (0.09 ** 0.25 * 0.07 * D)
+        for name, val, dim, wall in (("k", k, "[0 2 -2 0 0 0 0]", "kqRWallFunction"),
+                                     ("omega", om, "[0 0 -1 0 0 0 0]", "omegaWallFunction")):
+            fc.write(f"{case}/0/{name}", fc.HEADER % ("volScalarField", name) + f"""
+dimensions {dim}; internalField uniform {val:.6g};
+boundaryField {{ inlet {{ type fixedValue; value uniform {val:.6g}; }}
+                outlet {{ type inletOutlet; inletValue uniform {val:.6g}; value uniform {val:.6g}; }}
+                wall {{ type {wall}; value uniform {val:.6g}; }} }}
+""")
+
+
+# The wall shear stress on the tube wall (OpenFOAM's wallShearStress function object, kinematic: times rho for Pa),
+# written with the fields at every write time.
+WALL_SHEAR_FO = ('wallShearStress { type wallShearStress; libs ("libfieldFunctionObjects.so"); patches (wall); '
+                 'writeControl writeTime; log false; } ')
+
+
+def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None, fluid="pbs", turbulence="laminar",
+              wall_shear=False):
     info = tube_mesh(case, n, dx_target)
-    fc.control_dict(case, t_end, dt, "runTime", write_interval)
+    fc.control_dict(case, t_end, dt, "runTime", write_interval, WALL_SHEAR_FO if wall_shear else "")
     fc.write_common(case, NU)
+    fc.write(f"{case}/constant/transportProperties", fc.HEADER % ("dictionary", "transportProperties") +
+             transport_text(fluid))
+    turbulence_files(case, turbulence, table, NU)
     if gmax is not None:
         fc.write(f"{case}/constant/fvOptions", fc.HEADER % ("dictionary", "fvOptions") +
                  f'tfsiForcing {{ type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); gMax {gmax}; }}\n')
@@ -127,10 +236,12 @@ def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None):
     fc.write(f"{case}/system/fvSchemes", fc.HEADER % ("dictionary", "fvSchemes") + """
 ddtSchemes { default Euler; }
 gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }
-divSchemes { default none; div(phi,U) Gauss linearUpwind grad(U); div((nuEff*dev2(T(grad(U))))) Gauss linear; }
+divSchemes { default none; div(phi,U) Gauss linearUpwind grad(U); div((nuEff*dev2(T(grad(U))))) Gauss linear;
+             div(phi,k) bounded Gauss upwind; div(phi,omega) bounded Gauss upwind; }
 laplacianSchemes { default Gauss linear limited corrected 0.5; }
 interpolationSchemes { default linear; }
 snGradSchemes { default limited corrected 0.5; }
+wallDist { method meshWave; }
 """)
     fc.write(f"{case}/system/fvSolution", fc.HEADER % ("dictionary", "fvSolution") + """
 solvers
@@ -138,6 +249,7 @@ solvers
     p { solver GAMG; smoother GaussSeidel; tolerance 1e-7; relTol 0.01; }
     pFinal { $p; relTol 0; }
     "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
+    "(k|omega)(|Final)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
 }
 PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 1; pRefCell 0; pRefValue 0; }
 """)
@@ -169,7 +281,8 @@ X_SPLIT = 4.82e-3
 
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
-                relaxation=None, internal_fluid=None, stop_when="end_time", wall_patches=False, clot_stl=None):
+                relaxation=None, internal_fluid=None, stop_when="end_time", wall_patches=False, clot_stl=None,
+                rho=RHO):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -193,7 +306,7 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
     fc.write(path, f"""# Tobin et al. (2023) clot embolization (paper Section 3.6), written by benchmarks/tobin/tobin.py.
 version: 1
 run: {{name: {name}, output_dir: output, progress: plain, output_interval: {output_interval}, stop_when: {stop_when}}}
-fluid: {{rho: {RHO}}}
+fluid: {{rho: {rho}}}
 particles: {{spacing: {dp}}}
 pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}{cdamp}}}
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}{relax}}}
@@ -344,6 +457,43 @@ def volume_changes(r):
     return out
 
 
+def patch_vectors(path, patch):
+    """The values of one boundary patch of an ASCII vol field (nonuniform List<vector>, or uniform)."""
+    text = open(path).read()
+    b = text[text.index(patch, text.index("boundaryField")):]
+    m = re.search(r"value\s+(nonuniform\s+List<vector>\s*(\d+)\s*\(|uniform\s+\(([^)]*)\))", b)
+    if m.group(3) is not None:
+        return None
+    n = int(m.group(2))
+    vals = re.findall(r"\(([^()]*)\)", b[m.end():])[:n]
+    return np.array([[float(x) for x in v.split()] for v in vals])
+
+
+def wall_shear(run_dir, rho, dx_mid):
+    """|tau_w| [Pa] on the tube wall at each write time, from wallShearStress (kinematic, times rho): means over the
+    faces of the uniform stack upstream of the clot (-3 mm < x < 0), over the free wall above the clot (0 < x <
+    L_CLOT, z > 0) and downstream of it (L_CLOT < x < L_CLOT + 8 mm; equal face areas there), and the largest
+    value over the whole wall. Returns {time: (up, above, down, max)}."""
+    case = os.path.join(run_dir, "case")
+    fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", "0")
+    xc = patch_vectors(os.path.join(case, "0", "C"), "wall")
+    out = {}
+    for d in sorted((d for d in os.listdir(case) if re.fullmatch(r"[0-9.eE+-]+", d) and float(d) > 0), key=float):
+        f = os.path.join(case, d, "wallShearStress")
+        if not os.path.exists(f):
+            continue
+        tau = patch_vectors(f, "wall")
+        if tau is None:
+            continue
+        mag = rho * np.linalg.norm(tau, axis=1)
+        x, z = xc[:, 0], xc[:, 2]
+        up = (x > -3e-3) & (x < 0)
+        above = (x > 0) & (x < L_CLOT) & (z > 0)
+        down = (x > L_CLOT) & (x < L_CLOT + 8e-3)
+        out[float(d)] = tuple(float(mag[m].mean()) for m in (up, above, down)) + (float(mag.max()),)
+    return out
+
+
 def run_one(a, ka, flow):
     tag = (f"hetero_ka{ka / 1e3:g}k_{flow}" if a.hetero else f"ka{ka / 1e3:g}k_{flow}").replace(".", "p")
     if a.solid_force != "auto":
@@ -364,20 +514,26 @@ def run_one(a, ka, flow):
         tag += "_meshwall"
     if a.clot_stl:
         tag += "_stl"
+    if a.fluid != "pbs":
+        tag += f"_{a.fluid}"
+    if a.turbulence != "laminar":
+        tag += f"_{a.turbulence}"
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
-    table = flow_table(flow, a.t_end, a.startup)
+    table = flow_table(flow, a.t_end, a.startup, a.waveform, a.waveform_mean, a.waveform_period)
     u_peak = 2.0 * max(q for _, q in table) / (math.pi * R * R)  # about twice the mean in the jet over the clot
     dx_wall = 0.5 * math.pi * R / a.n
     dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
     dt = float(f"{dt:.2g}")
-    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax)
+    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax,
+                     a.fluid, a.turbulence, a.wall_shear)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
                 relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when,
-                wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None)
+                wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None,
+                rho=fluid_rho(a.fluid))
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -401,13 +557,17 @@ def run_one(a, ka, flow):
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)
     x_lift, t_lift, regions, volumes = lift_off(run_dir, name, a.dp)
+    wss = wall_shear(run_dir, fluid_rho(a.fluid), a.dx or a.dp) if a.wall_shear else {}
     return dict(name=name, ka=ka, flow=flow, cells=info["cells"], particles=summary["particles"], dt=dt,
                 steps=summary["steps"], t_detach=t_det, q_detach=flow_at(table, t_det) / LPM if t_det > 0 else float("nan"),
+                phase=(t_det / a.waveform_period) % 1.0 if flow == "waveform" and t_det > 0 else float("nan"),
+                q_max=max(flow_at(table, t) for t in d["time"]) / LPM if len(d) else float("nan"),
                 dg_final=summary["surface_damage_final"], wall_s=wall, cores=a.np_fluid + a.np_engine,
                 t=d["time"], dg=d["surface_damage"], q=np.array([flow_at(table, t) / LPM for t in d["time"]]),
                 fx=d["solid_fx"], x_axis=x_ax, t_axis=t_ax, run_dir=run_dir,
                 r_max=r_max, ux_mean=ux_mean, x_lift=x_lift, t_lift=t_lift, regions=regions, volumes=volumes,
-                relaxation=a.w,
+                relaxation=a.w, wss=wss, fluid=a.fluid, turbulence=a.turbulence,
+                fy=d["solid_fy"], fz=d["solid_fz"], ffx=d["fluid_fx"], ffz=d["fluid_fz"],
                 hetero=a.hetero,
                 cost=cost)
 
@@ -457,7 +617,8 @@ def plot(rows, prefix):
                 "detachment (d_G >= 0.9, o) and lift-off (> d_p/2, s) along the clot")
     names.append(save(fig, prefix + "_detach_x.png"))
     ramp = [r for r in rows if r["flow"] == "ramp" and not r["hetero"]]
-    if len(ramp) >= 2:  # Fig. 13(a): the flow rate at detachment against k_a
+    wave = [r for r in rows if r["flow"] == "waveform" and not r["hetero"]]
+    if len(ramp) >= 2 or wave:  # Fig. 13(a): the flow rate at detachment against k_a
         fig, ax = plt.subplots(figsize=(6, 3.5))
         ws = sorted({r.get("relaxation") or 0.0 for r in ramp}, reverse=True)
         for k, w in enumerate(ws):
@@ -470,6 +631,14 @@ def plot(rows, prefix):
             if held:
                 ax.plot([r["ka"] / 1e3 for r in held], [r["q"][-1] for r in held], "^", color=f"C{k}", mfc="none",
                         label=f"ours, {wl}: attached to the end (flow rate reached)")
+        if wave:
+            det = [r for r in wave if r["t_detach"] > 0]
+            held = [r for r in wave if not r["t_detach"] > 0]
+            ax.plot([r["ka"] / 1e3 for r in det], [r["q_detach"] for r in det], "D-", color="C4",
+                    label="ours: detached under the pulsatile waveform (5 L/min mean)")
+            if held:
+                ax.plot([r["ka"] / 1e3 for r in held], [r["q_max"] for r in held], "v", color="C4", mfc="none",
+                        label="ours, waveform: attached to the end (its peak flow rate)")
         ax.plot([60], [5.0], "s", color="C3", label="paper: k_a = 60 kPa at about 5 L/min (Fig. 13(a))")
         ax.set_xscale("log")
         ticks = [2, 4, 6, 8, 10, 20, 40, 60, 100]
@@ -523,7 +692,13 @@ def demo_report(r, run_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ka", type=float, nargs="+", default=[60e3], help="adhesive constants k_a [Pa]")
-    ap.add_argument("--flow", nargs="+", default=["ramp"], help="'ramp' (51) or constant flow rates in L/min")
+    ap.add_argument("--flow", nargs="+", default=["ramp"],
+                    help="'ramp' (51), 'waveform' (pulsatile: --waveform) or constant flow rates in L/min")
+    ap.add_argument("--waveform", default=WAVEFORM,
+                    help="CSV of t/T, q/q_mean for --flow waveform (default: the carotid-like shape in "
+                         "benchmarks/reference, synthetic, grade C)")
+    ap.add_argument("--waveform-mean", type=float, default=WAVEFORM_MEAN, help="mean flow rate of the waveform [L/min]")
+    ap.add_argument("--waveform-period", type=float, default=WAVEFORM_PERIOD, help="period of the waveform [s]")
     ap.add_argument("--dp", type=float, default=0.5e-3, help="particle spacing [m] (paper: 0.2e-3)")
     ap.add_argument("--n", type=int, default=16, help="CFD cells per quarter circumference")
     ap.add_argument("--dx", type=float, default=0.0, help="axial CFD cell size around the clot (default d_p)")
@@ -561,6 +736,13 @@ def main():
                     help="the wall anchors from the mesh's wall patch (walls[].patches) instead of the analytic cylinder")
     ap.add_argument("--clot-stl", action="store_true",
                     help="the clot from an STL of the same intersection of two cylinders (gmsh) instead of the shapes")
+    ap.add_argument("--fluid", choices=FLUIDS, default="pbs",
+                    help="pbs (the paper's: rho 1000, nu 1e-6), blood (Newtonian, 3.45 mPa s, rho 1060) or carreau "
+                         "(shear-thinning blood, BirdCarreau, Cho & Kensey 1991)")
+    ap.add_argument("--turbulence", choices=TURBULENCE, default="laminar",
+                    help="laminar (the paper's), LES wale / smagorinsky, or RANS komegasst (constant/turbulenceProperties)")
+    ap.add_argument("--wall-shear", action="store_true",
+                    help="write OpenFOAM's wallShearStress on the tube wall at every output; tabulate it")
     ap.add_argument("--stop-when", choices=["end_time", "bodies_left"], default="end_time",
                     help="run.stop_when: bodies_left ends a run once the clot has left through the outlet")
     ap.add_argument("--demo", action="store_true",
@@ -594,6 +776,27 @@ def main():
               f"{r['cores']:5d}", flush=True)
     if not rows:
         return
+    for r in rows:
+        for t, (up, above, down, mx) in sorted(r["wss"].items()):
+            print(f"{r['name']}: t = {t:.4g} s: wall shear |tau_w| [Pa] upstream {up:.4g}, above the clot {above:.4g}, "
+                  f"downstream {down:.4g}, max {mx:.4g}")
+        # The load on the clot after the start-up (t > 0.03 s, before any detachment): mean and RMS fluctuation of the
+        # particles' force (32), the wake's unsteadiness in the coupling CSV.
+        t_stop = r["t_detach"] if r["t_detach"] > 0 else np.inf
+        s_ = (r["t"] > 0.03) & (r["t"] < t_stop)
+        if s_.sum() > 10:
+            fx, fz = r["fx"][s_], r["fz"][s_]
+            print(f"{r['name']}: force (32) on the clot over {r['t'][s_][0]:.3f}-{r['t'][s_][-1]:.3f} s: drag "
+                  f"{1e3 * fx.mean():.3f} mN (RMS fluctuation {1e3 * fx.std():.3f}), lift {1e3 * fz.mean():.3f} mN (RMS "
+                  f"{1e3 * fz.std():.3f}), finite: {bool(np.all(np.isfinite(r['fx'])) and np.all(np.isfinite(r['fz'])))}")
+    for r in rows:
+        if r["flow"] == "waveform":
+            ph, q = read_waveform(a.waveform)
+            at = (f"detached at t = {r['t_detach']:.4f} s, cycle {int(r['t_detach'] // a.waveform_period) + 1}, phase "
+                  f"t/T = {r['phase']:.3f} (the systolic peak is at t/T = {ph[np.argmax(q)]:.2f}), Q = "
+                  f"{r['q_detach']:.2f} L/min" if r["t_detach"] > 0 else
+                  f"attached to the end (d_G {r['dg_final']:.3f}; highest flow rate reached {r['q_max']:.2f} L/min)")
+            print(f"{r['name']}: waveform mean {a.waveform_mean:g} L/min, period {a.waveform_period:g} s: {at}")
     print("# per-step cost split, engine rank 0 (ms): fluid = waiting for the fluid's step (its solve and its side of"
           "\n# the exchange), transfer = F, F', B', B, the force (32), sends and regroups, PD = the sub-cycled PD solve;"
           "\n# the paper's bar: PD / CFD < 0.5")
@@ -618,8 +821,8 @@ def main():
     if a.demo:
         demo_report(rows[0], a.out)
     if a.json:
-        keep = ("name", "ka", "flow", "cells", "particles", "dt", "steps", "t_detach", "q_detach", "dg_final",
-                "wall_s", "cores")
+        keep = ("name", "ka", "flow", "cells", "particles", "dt", "steps", "t_detach", "q_detach", "phase", "q_max",
+                "dg_final", "wall_s", "cores")
         json.dump([{k: r[k] for k in keep} for r in rows], open(a.json, "w"), indent=1)
     if a.expect:
         bad = []
