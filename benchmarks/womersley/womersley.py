@@ -49,7 +49,9 @@ NX = 2              # cells along the (periodic) axis (--nx; 2 and 4 give the sa
 WALL = 3            # immersed wall thickness on the axes, in cells
 N_PHASES = 20       # samples of the last cycle
 OMEGA = 2 * math.pi / PERIOD
-P_SOLVER = "gamg"   # --p-solver
+P_SOLVER = "pcg"    # --p-solver (GAMG did not reach 1e-10 on the immersed case within 1000 cycles)
+TOL = 1e-10         # --tolerance, of U
+P_TOL = 1e-9        # of p
 
 
 # ------------------------------------------------------------------------------------------------ analytic
@@ -122,16 +124,18 @@ interpolationSchemes { default linear; }
 snGradSchemes { default corrected; }
 """)
     # Multigrid for U as well: at N = 64 the viscous number nu dt / dx^2 is about 20 and symGaussSeidel took 200-400
-    # sweeps per component and step. Tolerances 1e-8 (the cross-flow components are round-off).
+    # sweeps per component and step. The tolerance is tight because OpenFOAM normalises the residual with the whole
+    # matrix, whose solid rows carry the forcing's 1e6 A_P: at 1e-8 the immersed N = 8 run's flow-rate amplitude
+    # moved by 2.5 % of itself.
     write(f"{case}/system/fvSolution", HEADER % ("dictionary", "fvSolution") + """
 solvers
 {
-    p { %s tolerance 1e-8; relTol 0.01; }
+    p { %s tolerance %g; relTol 0.01; maxIter 2000; }
     pFinal { $p; relTol 0; }
-    "(U|UFinal)" { solver GAMG; smoother GaussSeidel; nCellsInCoarsestLevel 50; tolerance 1e-8; relTol 0; }
+    "(U|UFinal)" { solver GAMG; smoother GaussSeidel; nCellsInCoarsestLevel 50; tolerance %g; relTol 0; }
 }
 PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""" % fc.P_SOLVERS[P_SOLVER])
+""" % (fc.P_SOLVERS[P_SOLVER], P_TOL, TOL))
     tfsi_libs = 'libs ("libtfsiFoamAdapter.so");' if coupled else ""
     tfsi_fo = 'tfsi { type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }' if coupled else ""
     write_interval = PERIOD / N_PHASES
@@ -344,7 +348,7 @@ def evaluate(case, w, centres, t_end, L, cells_fluid_mask=None):
                 profiles=prof, r=r, centres=centres, tq=tq, q=q)
 
 
-def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1):
+def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, reuse=False):
     w = Womersley(wo)
     name = f"wom_wo{wo:g}_{'ib' if kind == 'immersed' else 'bf'}_n{n}"
     if kind == "immersed" and offset:
@@ -352,6 +356,15 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1):
     if kind == "immersed" and dp_ratio != 1:
         name += f"_dp{dp_ratio:d}"
     src = os.path.join(out, name + "_src")
+    run_dir = os.path.join(out, name)
+    record = os.path.join(run_dir, "womersley_run.json")
+    setup = dict(wo=wo, n=n, kind=kind, cycles=cycles, steps=steps, nx=NX, offset=offset, dp_ratio=dp_ratio,
+                 p_solver=P_SOLVER, tolerance=TOL)
+    if reuse and os.path.exists(record) and json.load(open(record))["setup"] == setup:
+        rec = json.load(open(record))
+        r = evaluate(os.path.join(run_dir, "case"), w, np.array(rec["centres"]), cycles * PERIOD, rec["L"])
+        r.update(rec["row"], w=w)
+        return r
     shutil.rmtree(src, ignore_errors=True)
     case = os.path.join(src, "case")
     dt = PERIOD / steps
@@ -367,7 +380,6 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1):
     fc.run_foam(case, "blockMesh")
     centres = read_centres(case)
     fields_0(case, w, centres, "box" if coupled else "wall")
-    run_dir = os.path.join(out, name)
     shutil.rmtree(run_dir, ignore_errors=True)
     t0 = time.time()
     if coupled:
@@ -386,8 +398,11 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1):
         particles, cores, slip = 0, 1, float("nan")
     wall_s = time.time() - t0
     r = evaluate(run_case, w, centres, t_end, L)
-    r.update(name=name, wo=wo, n=n, kind=kind, offset=offset if coupled else 0.0, dp_ratio=dp_ratio if coupled else 1, cells=info["cells"], particles=particles, wall_s=wall_s,
-             cores=cores, steps=int(round(steps * cycles)), slip=slip, nu=w.nu, w=w)
+    row = dict(name=name, wo=wo, n=n, kind=kind, offset=offset if coupled else 0.0, dp_ratio=dp_ratio if coupled else 1,
+               cells=info["cells"], particles=particles, wall_s=wall_s, cores=cores, steps=int(round(steps * cycles)),
+               slip=slip, nu=w.nu)
+    json.dump(dict(setup=setup, row=row, L=L, centres=centres.tolist()), open(record, "w"))
+    r.update(row, w=w)
     return r
 
 
@@ -488,9 +503,12 @@ def main():
                          "(0: the cloud's surface on the wall, as the cavity; 0.5: its first solid cell centres on "
                          "the wall on average)")
     ap.add_argument("--nx", type=int, default=2, help="cells along the periodic axis (the flow does not depend on x)")
-    ap.add_argument("--p-solver", choices=["pcg", "gamg"], default="gamg")
+    ap.add_argument("--p-solver", choices=["pcg", "gamg"], default=P_SOLVER)
+    ap.add_argument("--tolerance", type=float, default=TOL, help="absolute tolerance of the U solve (p: 10 times it)")
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(REPO, "build", "benchmarks", "womersley"))
+    ap.add_argument("--reuse", action="store_true",
+                    help="evaluate a run that an earlier call finished in --out with the same set-up instead of rerunning it")
     ap.add_argument("--plot", default="")
     ap.add_argument("--json", default="")
     ap.add_argument("--assert-err", type=float, default=None, help="CI: every immersed run's max error / peak below")
@@ -499,6 +517,8 @@ def main():
     a = ap.parse_args()
     globals()["NX"] = a.nx
     globals()["P_SOLVER"] = a.p_solver
+    globals()["TOL"] = a.tolerance
+    globals()["P_TOL"] = 10 * a.tolerance
     os.makedirs(a.out, exist_ok=True)
     rows = []
     print(f"{'case':22s} {'cells':>7s} {'part.':>6s} {'steps':>6s} {'max err':>8s} {'RMS err':>8s} {'Q mean':>8s} "
@@ -509,7 +529,7 @@ def main():
         if a.reference == "bodyfitted":
             jobs += [("bodyfitted", n, 0.0, 1) for n in (a.bf_n or a.n)]
         for kind, n, off, q in jobs:
-            r = run_one(a.out, wo, n, kind, cycles, a.steps, a.np_fluid, off, q)
+            r = run_one(a.out, wo, n, kind, cycles, a.steps, a.np_fluid, off, q, a.reuse)
             rows.append(r)
             print(f"{r['name']:22s} {r['cells']:7d} {r['particles']:6d} {r['steps']:6d} {100 * r['err_max']:7.2f}% "
                   f"{100 * r['err_rms']:7.2f}% {100 * r['q_mean_rel']:+7.2f}% {100 * r['q_amp_rel']:+7.2f}% "
