@@ -514,6 +514,8 @@ def main():
     ap.add_argument("--assert-err", type=float, default=None, help="CI: every immersed run's max error / peak below")
     ap.add_argument("--assert-q", type=float, default=None, help="CI: |flow-rate amplitude error| below (relative)")
     ap.add_argument("--assert-phase", type=float, default=None, help="CI: |phase-lag error| below (degrees)")
+    ap.add_argument("--assert-bf-err", type=float, default=None,
+                    help="CI: every body-fitted run's max error / peak below (checks the analytic solution too)")
     a = ap.parse_args()
     globals()["NX"] = a.nx
     globals()["P_SOLVER"] = a.p_solver
@@ -552,8 +554,11 @@ def main():
         json.dump([{k: r[k] for k in keep} for r in rows], open(a.json, "w"), indent=1)
     if a.plot:
         plot(rows, a.plot)
-    if a.assert_err is not None or a.assert_q is not None or a.assert_phase is not None:
+    if any(x is not None for x in (a.assert_err, a.assert_q, a.assert_phase, a.assert_bf_err)):
         bad = []
+        for r in [r for r in rows if r["kind"] == "bodyfitted" and a.assert_bf_err is not None]:
+            if not r["err_max"] < a.assert_bf_err:
+                bad.append(f"{r['name']}: max error {100 * r['err_max']:.2f} % >= {100 * a.assert_bf_err:g} %")
         for r in [r for r in rows if r["kind"] == "immersed"]:
             if a.assert_err is not None and not r["err_max"] < a.assert_err:
                 bad.append(f"{r['name']}: max error {100 * r['err_max']:.2f} % >= {100 * a.assert_err:g} %")

@@ -100,3 +100,21 @@ endforeach()
 add_test(NAME integration.estimate.counts
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/estimate_test.py --tfsi ${tfsi} --work ${work}/estimate)
 set_tests_properties(integration.estimate.counts PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# Issue 20: Womersley flow (Wo 4) in a tube whose wall is a static particle cloud on a Cartesian mesh, N = 8 cells
+# per radius, against the analytic solution, and the body-fitted O-grid at the same cell size. Measured: max
+# velocity error 16.9 % of the peak (first order: the no-slip sits at the first solid cell centres, about 0.4 dx
+# outside the cloud), flow-rate amplitude +14.9 %, phase lag +2.2 deg; body-fitted 0.69 %. About 15 s.
+add_test(NAME integration.womersley.coarse
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/womersley/womersley.py --wo 4 --n 8 --out ${work}/womersley
+                 --assert-err 0.175 --assert-q 0.155 --assert-phase 2.5 --assert-bf-err 0.0075)
+set_tests_properties(integration.womersley.coarse PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
+                     ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
+# The demo clot under the pulsatile waveform (table-driven flowRateInletVelocity, 0.04 s) and in shear-thinning
+# blood (BirdCarreau, with wallShearStress, 0.02 s): the coupling runs, the force diagnostics stay finite.
+foreach(scenario pulsatile carreau)
+  add_test(NAME integration.blood.${scenario}
+           COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/blood_flow_test.py --work ${work}/blood_${scenario} ${scenario})
+  set_tests_properties(integration.blood.${scenario} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300
+                       ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
+endforeach()
