@@ -222,7 +222,7 @@ WALL_SHEAR_FO = ('wallShearStress { type wallShearStress; libs ("libfieldFunctio
 
 
 def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None, fluid="pbs", turbulence="laminar",
-              wall_shear=False):
+              wall_shear=False, les_schemes=None):
     info = tube_mesh(case, n, dx_target)
     fc.control_dict(case, t_end, dt, "runTime", write_interval, WALL_SHEAR_FO if wall_shear else "")
     fc.write_common(case, NU)
@@ -233,15 +233,19 @@ def make_case(case, n, dx_target, t_end, dt, write_interval, table, gmax=None, f
         fc.write(f"{case}/constant/fvOptions", fc.HEADER % ("dictionary", "fvOptions") +
                  f'tfsiForcing {{ type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); gMax {gmax}; }}\n')
     # Re = 4 phi / (pi D nu) is about 8,000 at 5 L/min: a bounded second-order convection scheme.
-    fc.write(f"{case}/system/fvSchemes", fc.HEADER % ("dictionary", "fvSchemes") + """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; grad(U) cellLimited Gauss linear 1; }
-divSchemes { default none; div(phi,U) Gauss linearUpwind grad(U); div((nuEff*dev2(T(grad(U))))) Gauss linear;
-             div(phi,k) bounded Gauss upwind; div(phi,omega) bounded Gauss upwind; }
-laplacianSchemes { default Gauss linear limited corrected 0.5; }
-interpolationSchemes { default linear; }
-snGradSchemes { default limited corrected 0.5; }
-wallDist { method meshWave; }
+    # LES: the usual OpenFOAM LES choice, backward in time and LUST (75 % linear, 25 % linearUpwind) for the
+    # convection, less dissipative than the laminar runs' linearUpwind, so that resolved fluctuations can survive.
+    les = turbulence in ("wale", "smagorinsky") if les_schemes is None else les_schemes
+    ddt, conv = ("backward", "LUST grad(U)") if les else ("Euler", "linearUpwind grad(U)")
+    fc.write(f"{case}/system/fvSchemes", fc.HEADER % ("dictionary", "fvSchemes") + f"""
+ddtSchemes {{ default {ddt}; }}
+gradSchemes {{ default Gauss linear; grad(U) cellLimited Gauss linear 1; }}
+divSchemes {{ default none; div(phi,U) Gauss {conv}; div((nuEff*dev2(T(grad(U))))) Gauss linear;
+             div(phi,k) bounded Gauss upwind; div(phi,omega) bounded Gauss upwind; }}
+laplacianSchemes {{ default Gauss linear limited corrected 0.5; }}
+interpolationSchemes {{ default linear; }}
+snGradSchemes {{ default limited corrected 0.5; }}
+wallDist {{ method meshWave; }}
 """)
     fc.write(f"{case}/system/fvSolution", fc.HEADER % ("dictionary", "fvSolution") + """
 solvers
@@ -518,6 +522,8 @@ def run_one(a, ka, flow):
         tag += f"_{a.fluid}"
     if a.turbulence != "laminar":
         tag += f"_{a.turbulence}"
+    if a.les_schemes:
+        tag += "_lust"
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -527,7 +533,7 @@ def run_one(a, ka, flow):
     dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
     dt = float(f"{dt:.2g}")
     info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax,
-                     a.fluid, a.turbulence, a.wall_shear)
+                     a.fluid, a.turbulence, a.wall_shear, True if a.les_schemes else None)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
@@ -741,6 +747,8 @@ def main():
                          "(shear-thinning blood, BirdCarreau, Cho & Kensey 1991)")
     ap.add_argument("--turbulence", choices=TURBULENCE, default="laminar",
                     help="laminar (the paper's), LES wale / smagorinsky, or RANS komegasst (constant/turbulenceProperties)")
+    ap.add_argument("--les-schemes", action="store_true",
+                    help="backward + LUST (the LES runs' schemes) whatever the model: a laminar run to compare an LES with")
     ap.add_argument("--wall-shear", action="store_true",
                     help="write OpenFOAM's wallShearStress on the tube wall at every output; tabulate it")
     ap.add_argument("--stop-when", choices=["end_time", "bodies_left"], default="end_time",

@@ -2,8 +2,8 @@
 """Womersley flow through immersed walls: pulsatile flow in a straight tube whose wall is a static particle cloud
 on a Cartesian mesh, against the analytic solution, with a body-fitted tube as the sharp-wall reference.
 
-The tube (radius R = 10 mm, axis x) is periodic along x (cyclic ends, 4 cells long: the flow does not depend on
-x). It is driven by a uniform body force, the pressure gradient -1/rho dp/dx = K0 + K1 cos(omega t) with period
+The tube (radius R = 10 mm, axis x) is periodic along x (cyclic ends, --nx 2 cells long, each R / N long up to
+N = 16 and R / 16 beyond: the flow does not depend on x). It is driven by a uniform body force, the pressure gradient -1/rho dp/dx = K0 + K1 cos(omega t) with period
 T = 1 s, applied with OpenFOAM's own tabulatedAccelerationSource fvOption (a table of the acceleration of the frame,
 a = -K(t) x). K0 makes a Poiseuille centreline velocity U0 = 0.1 m/s and K1 a Womersley centreline amplitude of
 U0 as well, so the velocity ranges from about 0 to 2 U0 with reversal near the wall. nu = omega R^2 / Wo^2.
@@ -16,7 +16,8 @@ U0 as well, so the velocity ranges from about 0 to 2 U0 with reversal near the w
                alone. The sharp-wall reference at the same cell size.
 
 Both start from the analytic solution at t = 0 (in the cells whose centre is inside r < R, zero elsewhere), run
-backward (second-order) time stepping with --steps per cycle (default 200), and are compared over the last cycle (20 phases):
+backward (second-order) time stepping with --steps per cycle (default 200, times N / 32 beyond N = 32), 3 cycles
+at Wo <= 5 and 6 above, and are compared over the last cycle (20 phases):
 error = max over the fluid cell centres (r < R) and the phases of |u_x - u_exact| over the peak velocity (the
 largest |u_exact| over the cycle); also its RMS. The flow rate Q(t) (every step, volIntegrate of U / L) gives the
 amplitude and the phase lag of its first harmonic against the pressure gradient's, against the analytic ones, and
@@ -24,8 +25,12 @@ the cycle-to-cycle change (periodicity). Womersley: u = K0 (R^2 - r^2) / (4 nu) 
 / J0(L)] e^(i omega t)}, L = i^(3/2) Wo; Q_1 = K1 pi R^2 / (i omega) [1 - 2 J1(L) / (L J0(L))]
 (Womersley 1955; J0, J1 from scipy.special, or their power series if scipy is missing).
 
-usage: womersley.py [--wo 4 10] [--n 8 16 32] [--reference bodyfitted|none] [--cycles 3] [--steps 400]
-                    [--out DIR] [--plot FILE.png] [--assert-err 0.05] [--assert-q 0.02] [--assert-phase 2]
+The immersed runs take --wall-offset (the cloud's inner surface at R - offset dx; 0: on the wall) and --dp-ratio
+(d_p = dx / ratio) series. --reuse evaluates runs an earlier call finished in --out with the same set-up.
+
+usage: womersley.py [--wo 4 10] [--n 8 16 32] [--n-per-wo 10:8,16,32] [--wall-offset 0 0.5] [--reference
+                    bodyfitted|none] [--cycles 3] [--steps 200] [--out DIR] [--reuse] [--plot FILE.png] [--json FILE]
+                    [--assert-err 0.175] [--assert-q 0.155] [--assert-phase 2.5] [--assert-bf-err 0.0075]
 """
 import argparse
 import json
@@ -285,7 +290,7 @@ def wall_stl(path, W, L, r_in, dp, m=512):
     write(path, "\n".join(lines) + "\n")
 
 
-def make_config(path, name, dx, t_end, stl):
+def make_config(path, name, dx, t_end, stl, margin):
     # stl: an absolute path (tfsi run copies the YAML into the run folder, and a relative surface path is then
     # looked up beside the copy, where the STL is not)
     write(path, f"""# Womersley flow through immersed walls, written by benchmarks/womersley/womersley.py.
@@ -294,6 +299,7 @@ run: {{name: {name}, output_dir: output, progress: plain, output_interval: {t_en
 fluid: {{rho: 1000}}
 particles: {{spacing: {dx:.10g}}}
 forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
+coupling: {{active_margin: {margin:.10g}}}
 bodies:
   - {{name: tube_wall, kind: static, shape: {{type: surface, file: {stl}}}}}
 """)
@@ -350,6 +356,9 @@ def evaluate(case, w, centres, t_end, L, cells_fluid_mask=None):
 
 def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, reuse=False):
     w = Womersley(wo)
+    # Finer than N = 32 the time step falls with the cell size: at N = 64 with 200 steps per cycle a cross flow grew
+    # from round-off after 1.7 s (Courant number 16) in the immersed run.
+    steps = steps * max(1, n // 32)
     name = f"wom_wo{wo:g}_{'ib' if kind == 'immersed' else 'bf'}_n{n}"
     if kind == "immersed" and offset:
         name += f"_off{offset:g}".replace(".", "p")
@@ -385,7 +394,10 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, r
     if coupled:
         stl = os.path.abspath(os.path.join(src, "wall.stl"))
         wall_stl(stl, info["W"], L, R - offset * info["dx"], info["dx"] / dp_ratio)
-        make_config(os.path.join(src, "run.yaml"), name, info["dx"] / dp_ratio, t_end, stl)
+        # The margin must cover the longest cell (the axial one, axial_cells(n) dx): with the default 2 d_p the N = 64
+        # run lost solid cells (the engine warns) and leaked: max error 38 % instead of about 3 %.
+        make_config(os.path.join(src, "run.yaml"), name, info["dx"] / dp_ratio, t_end, stl,
+                    max(2.0, 1.5 * axial_cells(n)) * info["dx"])
         fc.run_tfsi(case, os.path.join(src, "run.yaml"), run_dir, np_fluid)
         run_case = os.path.join(run_dir, "case")
         summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
@@ -489,12 +501,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--wo", type=float, nargs="+", default=[4, 10])
     ap.add_argument("--n", type=int, nargs="+", default=[8, 16, 32], help="cells per radius")
+    ap.add_argument("--n-per-wo", nargs="+", default=[], metavar="WO:N,N,...",
+                    help="resolutions for one Wo instead of --n (e.g. 10:8,16,32)")
     ap.add_argument("--reference", choices=["bodyfitted", "none"], default="bodyfitted")
     ap.add_argument("--bf-n", type=int, nargs="+", default=None, help="body-fitted resolutions (default: --n)")
     ap.add_argument("--cycles", type=float, nargs="+", default=None,
                     help="cycles per Wo (default 3 at Wo <= 5, 6 above: the slowest transient decays over "
                          "Wo^2 / (2 pi 5.78) cycles)")
-    ap.add_argument("--steps", type=int, default=200, help="time steps per cycle (200 and 400 agree to 0.01 % of the peak)")
+    ap.add_argument("--steps", type=int, default=200,
+                    help="time steps per cycle up to N = 32, times N / 32 beyond (200 and 400 agree to 0.01 %% of the peak)")
     ap.add_argument("--dp-ratio", type=int, nargs="+", default=[1],
                     help="immersed runs with d_p = dx / ratio (1: the paper's heuristic; 2: the cut cells get fractional "
                          "alpha_s), one series per value")
@@ -527,9 +542,14 @@ def main():
           f"{'Q amp':>8s} {'lag deg':>8s} {'lag err':>8s} {'periodic':>8s} {'wall s':>7s} {'cores':>5s}", flush=True)
     for k, wo in enumerate(a.wo):
         cycles = (a.cycles[min(k, len(a.cycles) - 1)] if a.cycles else (3 if wo <= 5 else 6))
-        jobs = [("immersed", n, off, q) for q in a.dp_ratio for off in a.wall_offset for n in a.n]
+        ns = a.n
+        for item in a.n_per_wo:
+            w_, lst = item.split(":")
+            if float(w_) == wo:
+                ns = [int(x) for x in lst.split(",")]
+        jobs = [("immersed", n, off, q) for q in a.dp_ratio for off in a.wall_offset for n in ns]
         if a.reference == "bodyfitted":
-            jobs += [("bodyfitted", n, 0.0, 1) for n in (a.bf_n or a.n)]
+            jobs += [("bodyfitted", n, 0.0, 1) for n in (a.bf_n or ns)]
         for kind, n, off, q in jobs:
             r = run_one(a.out, wo, n, kind, cycles, a.steps, a.np_fluid, off, q, a.reuse)
             rows.append(r)
