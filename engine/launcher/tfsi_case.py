@@ -9,6 +9,9 @@
                                           only when all edits succeeded; exit 0 when the case then passes check
   tfsi_case.py bounds CASE                the mesh's bounding box (constant/polyMesh/points) as X0,Y0,Z0,X1,Y1,Z1
                                           and its mean cell size (box volume / cells); exit 1 without a mesh
+  tfsi_case.py patches CASE [CONFIG]      the mesh's boundary patches (name, type, faces) from constant/polyMesh/
+                                          boundary; with CONFIG, every walls[].patches name must be one of its wall
+                                          patches (exit 2 naming the wall, the patch and the mesh's wall patches)
 
 What the coupling needs (docs/coupling-your-case.md): the adapter library in controlDict's libs, the tfsiCoupling
 function object, the tfsiDirectForcing fvOption applied to the velocity in constant/fvOptions, a fixed time step
@@ -344,6 +347,45 @@ def bounds(case):
     return 1
 
 
+def boundary_patches(case):
+    """[(name, type, nFaces)] of constant/polyMesh/boundary, or None without a mesh."""
+    path = os.path.join(case, "constant", "polyMesh", "boundary")
+    if not os.path.isfile(path):
+        return None
+    text = re.sub(r"//.*", "", open(path, errors="replace").read())
+    text = re.sub(r"FoamFile\s*\{[^}]*\}", "", text)
+    out = []
+    for m in re.finditer(r"([A-Za-z0-9_.:\-]+)\s*\{([^{}]*)\}", text):
+        t = re.search(r"\btype\s+(\w+)\s*;", m.group(2))
+        n = re.search(r"\bnFaces\s+(\d+)\s*;", m.group(2))
+        out.append((m.group(1), t.group(1) if t else "?", int(n.group(1)) if n else 0))
+    return out
+
+
+def patches(case, config=None):
+    found = boundary_patches(case)
+    if found is None:
+        print(f"{case}: no constant/polyMesh/boundary (no mesh yet)", file=sys.stderr)
+        return 1
+    walls = [n for n, t, _ in found if t == "wall"]
+    if config is None:
+        for name, kind, faces in found:
+            print(f"{name} {kind} {faces}")
+        return 0
+    import yaml
+    cfg = yaml.safe_load(open(config)) or {}
+    bad = 0
+    for i, w in enumerate(cfg.get("walls") or []):
+        for p in w.get("patches") or []:
+            if p not in walls:
+                kind = next((t for n, t, _ in found if n == p), None)
+                why = f"is a patch of type {kind}, not a wall" if kind else "is not a patch of the mesh"
+                print(f"{config}: walls[{i}].patches: '{p}' {why} (the mesh's wall patches: "
+                      f"{', '.join(walls) if walls else 'none'})", file=sys.stderr)
+                bad += 1
+    return 2 if bad else 0
+
+
 def main():
     args = sys.argv[1:]
     if len(args) >= 2 and args[0] == "check":
@@ -355,6 +397,8 @@ def main():
         return convert(args[1])
     if len(args) == 2 and args[0] == "bounds":
         return bounds(args[1])
+    if len(args) in (2, 3) and args[0] == "patches":
+        return patches(*args[1:])
     print(__doc__, file=sys.stderr)
     return 2
 

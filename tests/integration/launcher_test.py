@@ -410,12 +410,33 @@ def scenario_case(work):
               f"{s['solid_cells']} solid cells)")
 
 
+def scenario_wall_patches(work):
+    """A wall made of the mesh's wall patch: tfsi info lists the case's patches; a name the mesh does not have is
+    refused by tfsi check and tfsi run (exit 2, nothing written) naming the mesh's wall patches."""
+    tobin_py = os.path.join(REPO, "benchmarks", "tobin", "tobin.py")
+    p = subprocess.run(["/usr/bin/python3", tobin_py, "--demo", "--wall-from-mesh", "--write-only", "--out", work],
+                       capture_output=True, text=True)
+    check(p.returncode == 0, f"the demo case with a mesh wall is written ({p.stderr[-200:]})")
+    case, config = os.path.join(work, "src", "case"), os.path.join(work, "src", "run.yaml")
+    p = tfsi(["info", case, config])
+    check(p.returncode == 0 and re.search(r"\n\s+wall wall \d+", p.stdout) and "outlet patch" in p.stdout,
+          f"tfsi info lists the boundary patches ({p.stdout.strip().splitlines()[-3:]})")
+    bad = os.path.join(work, "bad.yaml")
+    open(bad, "w").write(open(config).read().replace("patches: [wall]", "patches: [vessel_wall]"))
+    for cmd in (["check", case, bad], ["run", "-o", os.path.join(work, "R"), case, bad]):
+        p = tfsi(cmd)
+        check(p.returncode == 2 and "walls[0].patches: 'vessel_wall' is not a patch of the mesh (the mesh's wall patches: wall)"
+              in p.stderr, f"tfsi {cmd[0]} refuses an unknown wall patch, naming the mesh's wall patches ({p.returncode})")
+    check(not os.path.exists(os.path.join(work, "R")), "nothing is written")
+
+
 def main():
     global TFSI
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["force", "arguments", "signals", "restart", "naming", "memory", "case"])
+    ap.add_argument("scenario", choices=["force", "arguments", "signals", "restart", "naming", "memory", "case",
+                                         "wall_patches"])
     a = ap.parse_args()
     TFSI = os.path.abspath(a.tfsi)
     work = os.path.join(a.work, a.scenario)
