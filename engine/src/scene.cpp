@@ -181,14 +181,24 @@ void Scene::tally() {
   const pd::Model& m = pd_->local();
   long counts[2] = {0, 0}, global[2];
   double mass = 0.0;
-  std::vector<long> free_local(cfg_.bodies.size(), 0);
+  const std::size_t nb = cfg_.bodies.size();
+  std::vector<long> free_local(nb, 0), wall_local(nb, 0), wall_global(nb, 0);
   for (std::size_t i = 0; i < m.size(); ++i) {
     if (!pd_->owned()[i]) continue;
+    const std::size_t b = static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])]);
     counts[0] += m.is_prescribed(i) ? 1 : 0;
     counts[1] += m.wall_fraction(i) > 0.0 ? 1 : 0;
+    wall_local[b] += m.wall_fraction(i) > 0.0 ? 1 : 0;
     mass += m.material(i).rho * m.volumes()[i];
-    if (!m.is_prescribed(i)) ++free_local[static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])])];
+    if (!m.is_prescribed(i)) ++free_local[b];
   }
+  MPI_Allreduce(wall_local.data(), wall_global.data(), static_cast<int>(nb), MPI_LONG, MPI_SUM, app_);
+  // A deformable, adhering body with no particle within the horizon of an anchor floats free of every wall.
+  for (std::size_t b = 0; b < nb && rank_ == 0 && !anchors_.empty(); ++b)
+    if (cfg_.bodies[b].kind == config::BodyKind::Deformable && cfg_.bodies[b].material.adhesion > 0 && wall_global[b] == 0)
+      std::printf("[tfsi engine] warning: body '%s' adheres to no wall: none of its particles lies within the horizon "
+                  "(%g m) of an anchor; it floats free (move it onto the wall, or check walls[])\n",
+                  cfg_.bodies[b].name.c_str(), cfg_.particles.horizon());
   MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
   MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
   free_per_body_.assign(cfg_.bodies.size(), 0);
