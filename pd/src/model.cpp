@@ -585,19 +585,25 @@ double Model::courant_dt(const std::uint8_t* only) const {
 
 double Model::stable_dt(const std::uint8_t* only) const { return std::min(elastic_dt(only), courant_dt(only)); }
 
-int Model::advance(double dt, const double* b) {
+int Model::advance(double dt, const double* b) { return advance(dt, b, SubcycleHooks{}); }
+
+int Model::advance(double dt, const double* b, const SubcycleHooks& hooks) {
   if (!(dt > 0.0)) throw std::invalid_argument("pd::Model::advance: dt must be > 0");
+  auto global = [&](double v) { return hooks.global_min ? hooks.global_min(v) : v; };
   if (b) set_body_force(b);
   ensure_forces();  // F at the current positions for the elastic limit
-  const double dt_el = elastic_dt();     // once per call; the Courant limit is checked every sub-step
+  const double dt_el = global(elastic_dt(hooks.only));  // once per call; the Courant limit every sub-step
   double done = 0.0;
   int nsub = 0;
   while (done < dt * (1.0 - 1e-12)) {
     // Equal sub-steps over what is left, none above the current limit.
     const double left = dt - done;
-    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, courant_dt()) - 1e-9));
+    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, global(courant_dt(hooks.only))) - 1e-9));
     const double h = left / std::max(1, m);
-    step(h);
+    if (hooks.step)
+      hooks.step(h);
+    else
+      step(h);
     done += h;
     ++nsub;
   }

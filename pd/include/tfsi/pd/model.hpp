@@ -52,6 +52,14 @@ struct Options {
 // Velocity of a particle with prescribed motion at time t, given its reference position.
 using VelocityLaw = std::function<Vec3(double t, const Vec3& x_ref)>;
 
+// What a distributed run changes in the sub-cycling of Model::advance (the loop itself is the same):
+// which particles' limits count, how a limit becomes the global one, and what one sub-step does.
+struct SubcycleHooks {
+  const std::uint8_t* only = nullptr;          // N flags: particles whose limits count (nullptr: all)
+  std::function<double(double)> global_min;    // a rank's limit -> the minimum over all ranks (empty: itself)
+  std::function<void(double)> step;            // one sub-step of size h (empty: Model::step)
+};
+
 class Model {
  public:
   // x_ref: 3N reference positions; volumes: N (empty = dp^3 each). Families are built here.
@@ -112,6 +120,8 @@ class Model {
   // Advance by dt with body force b (3N, or nullptr to keep the current one), sub-cycled in equal
   // steps not above stable_dt(). Returns the number of sub-steps.
   int advance(double dt, const double* b = nullptr);
+  // The same with the hooks of a distributed run (pd_mpi::DistributedModel::advance): the one sub-cycling loop.
+  int advance(double dt, const double* b, const SubcycleHooks& hooks);
   // One damped velocity-Verlet step (20)-(21) of size dt = begin_step (positions (20)) followed by
   // end_step (forces at the new positions, velocities (21)). Between the two a caller may overwrite
   // positions (ghost particles of a distributed run) through positions_mut().
