@@ -109,23 +109,16 @@ void DistributedModel::step(double dt) {
 
 int DistributedModel::advance(double dt, const double* b) {
   if (!(dt > 0.0)) throw std::invalid_argument("pd_mpi::DistributedModel::advance: dt must be > 0");
-  if (b) model_->set_body_force(b);
-  model_->ensure_forces();  // F at the current positions for the elastic limit
-  double el = model_->elastic_dt(owned_.data()), dt_el = 0.0;
-  MPI_Allreduce(&el, &dt_el, 1, MPI_DOUBLE, MPI_MIN, comm_);
-  double done = 0.0;
-  int nsub = 0;
-  while (done < dt * (1.0 - 1e-12)) {
-    const double left = dt - done;
-    double co = model_->courant_dt(owned_.data()), dt_co = 0.0;
-    MPI_Allreduce(&co, &dt_co, 1, MPI_DOUBLE, MPI_MIN, comm_);
-    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, dt_co) - 1e-9));
-    const double h = left / std::max(1, m);
-    step(h);
-    done += h;
-    ++nsub;
-  }
-  return nsub;
+  // pd::Model's sub-cycling loop with the owned particles' limits, reduced over the ranks, and this step.
+  pd::SubcycleHooks hooks;
+  hooks.only = owned_.data();
+  hooks.global_min = [this](double v) {
+    double g = 0.0;
+    MPI_Allreduce(&v, &g, 1, MPI_DOUBLE, MPI_MIN, comm_);
+    return g;
+  };
+  hooks.step = [this](double h) { step(h); };
+  return model_->advance(dt, b, hooks);
 }
 
 namespace {
