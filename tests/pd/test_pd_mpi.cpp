@@ -90,8 +90,8 @@ TEST_CASE("M ranks reproduce the single-rank model to round-off", "[pd][mpi]") {
   for (std::size_t k = 0; k < y.size(); ++k) finite = finite && std::isfinite(serial.positions()[k]);
   REQUIRE(finite);
   CHECK(dmax > 0.05);  // the run exercises damage
-  CHECK(dy <= 1e-12);
-  CHECK(dd <= 1e-12);
+  CHECK(dy == 0.0);  // bit for bit (one sub-cycling loop, same sums in the same order)
+  CHECK(dd == 0.0);
   CHECK(dist.clot_surface_damage() == Approx(serial.clot_surface_damage()).margin(1e-12));
   CHECK(dist.kinetic_energy() == Approx(serial.kinetic_energy()).epsilon(1e-12));
 }
