@@ -12,10 +12,22 @@
 
 namespace tfsi::pd {
 
+double influence_weight(Influence w, double len, double delta) {
+  switch (w) {
+    case Influence::Constant: return 1.0;
+    case Influence::InverseLength: return delta / len;
+    case Influence::Conical: return 1.0 - len / delta;
+    case Influence::Gaussian: {
+      const double q = 2.0 * len / delta;  // standard deviation delta / 2 (Peridigm's "Gaussian")
+      return std::exp(-q * q);
+    }
+  }
+  return 1.0;
+}
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-double influence(Influence w, double len, double delta) { return w == Influence::Constant ? 1.0 : delta / len; }
 
 // Smallest eigenvalue of K_P = sum_N w mu (xi x xi) V_N (9) with the current bond factors.
 double shape_tensor_min_eigenvalue(std::size_t i, const std::size_t* off, const std::int32_t* nbr, const double* wv,
@@ -176,7 +188,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
       for (int c = -r; c <= r; ++c) {
         const double l2 = (a * a + b * b + c * c) * opt_.dp * opt_.dp;
         if (l2 == 0.0 || l2 >= delta_ * delta_ * (1.0 - 1e-10)) continue;
-        kf += influence(opt_.influence, std::sqrt(l2), delta_) * std::pow(opt_.dp, 3) * a * a * opt_.dp * opt_.dp;
+        kf += influence_weight(opt_.influence, std::sqrt(l2), delta_) * std::pow(opt_.dp, 3) * a * a * opt_.dp * opt_.dp;
       }
   kfull_ = kf;
 }
@@ -203,6 +215,7 @@ void Model::build_families() {
   }
   const std::size_t nb = nbr_.size();
   wv_.resize(nb);
+  w_.assign(opt_.influence == Influence::Constant ? 0 : nb, 0.0);  // w per bond (empty for w = 1)
   ilen_.resize(nb);
   mu_.assign(nb, 1.0);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -212,7 +225,8 @@ void Model::build_families() {
       const double e0 = x_[3 * j] - x_[3 * i], e1 = x_[3 * j + 1] - x_[3 * i + 1], e2 = x_[3 * j + 2] - x_[3 * i + 2];
       const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
       ilen_[b] = 1.0 / len;
-      wv_[b] = influence(opt_.influence, len, delta_) * vol_[j];  // w_PN V_N
+      wv_[b] = influence_weight(opt_.influence, len, delta_) * vol_[j];  // w_PN V_N
+      if (!w_.empty()) w_[b] = influence_weight(opt_.influence, len, delta_);
       sv += vol_[j];
     }
     sumv_[i] = sv;
@@ -349,7 +363,7 @@ void Model::add_anchors(const std::vector<double>& xa, double volume) {
       const double e0 = xa_[3 * j] - x_[3 * i], e1 = xa_[3 * j + 1] - x_[3 * i + 1], e2 = xa_[3 * j + 2] - x_[3 * i + 2];
       const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
       a_ilen_[b] = 1.0 / len;
-      a_wv_[b] = influence(opt_.influence, len, delta_) * va_[j];
+      a_wv_[b] = influence_weight(opt_.influence, len, delta_) * va_[j];  // w(xi^a) V^a of (46)
       sumva_[i] += va_[j];
     }
   }
@@ -390,9 +404,9 @@ void Model::set_body_force(const double* b) {
 
 void Model::compute_forces() {
   // 1. Bond stretch, irreversible damage (14)-(15), deformation sums of (10).
-  const double wdelta = opt_.influence == Influence::InverseLength ? delta_ : 0.0;
+  const double* const w = w_.empty() ? nullptr : w_.data();  // influence per bond, nullptr for w = 1
   kernels::stretch_damage_deformation(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                      y_.data(), s1_.data(), s2_.data(), vol_.data(), wdelta, F_.data(), Nl_.data(),
+                                      y_.data(), s1_.data(), s2_.data(), vol_.data(), w, F_.data(), Nl_.data(),
                                       kdirty_.data());
   // 2. Per particle: K^-1 where damage changed it (9), F (10), P from the law, (17)-(18), A = P K^-1.
   const double cstab =
@@ -423,10 +437,10 @@ void Model::compute_forces() {
   // 3. Pairwise forces (6), (8), (11)-(13).
   if (opt_.stabilisation_form == StabilisationForm::Consistent)
     kernels::correspondence_forces<true>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                         y_.data(), vol_.data(), wdelta, Gb, motion_.data(), f_.data());
+                                         y_.data(), vol_.data(), w, Gb, motion_.data(), f_.data());
   else
     kernels::correspondence_forces<false>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(),
-                                          x_.data(), y_.data(), vol_.data(), wdelta, Gb, motion_.data(),
+                                          x_.data(), y_.data(), vol_.data(), w, Gb, motion_.data(),
                                           f_.data());
   // 4. Adhesion (46)-(49) with irreversible bilinear damage, surface damage (52). A particle with
   //    k_a = 0 holds no adhesive bonds (it collides with the anchors instead).
@@ -741,7 +755,7 @@ std::size_t Model::memory_bytes() const {
   std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
                   vb(kappa_) + vb(rho_) + vb(s1_) + vb(s2_) + vb(ka_) + vb(kb_) + vb(s1a_) + vb(s2a_) + vb(motion_);
   s += vb(Kinv_) + vb(kmin_) + vb(Kl_) + vb(Nl_) + vb(F_) + vb(P_) + vb(G_) + vb(d_) + vb(dg_) + vb(sumv_) + vb(kdirty_) + vb(kbad_);
-  s += vb(off_) + vb(nbr_) + vb(wv_) + vb(ilen_) + vb(mu_);
+  s += vb(off_) + vb(nbr_) + vb(wv_) + vb(w_) + vb(ilen_) + vb(mu_);
   s += vb(xa_) + vb(va_) + vb(a_off_) + vb(a_nbr_) + vb(a_wv_) + vb(a_ilen_) + vb(a_mu_) + vb(sumva_) +
        vb(anchor_cells_.start) + vb(anchor_cells_.idx);
   return s;

@@ -202,10 +202,9 @@ template <bool const_w>
 __attribute__((target("avx2,fma"))) void correspondence_forces_avx2(
     std::size_t n, const std::size_t* __restrict off, const std::int32_t* __restrict nbr, const double* __restrict wv,
     const double* __restrict ilen, const double* __restrict mu, const double* __restrict x,
-    const double* __restrict y, const double* __restrict vol, double wdelta, const double* __restrict G,
+    const double* __restrict y, const double* __restrict vol, const double* __restrict wb, const double* __restrict G,
     const int* __restrict motion, double* __restrict f) {
   const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-  const __m256d wd = _mm256_set1_pd(wdelta > 0.0 ? wdelta : 0.0), w1 = _mm256_set1_pd(wdelta > 0.0 ? 0.0 : 1.0);
   for (std::size_t k = 0; k < 3 * n; ++k) f[k] = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double* Gi = G + kGStride * i;
@@ -245,8 +244,8 @@ __attribute__((target("avx2,fma"))) void correspondence_forces_avx2(
       const __m256d g = _mm256_fmadd_pd(il, w, t);  // the bracket of (6)
       const __m256d m = _mm256_broadcast_sd(mu + b);
       acc = _mm256_fmadd_pd(_mm256_mul_pd(_mm256_broadcast_sd(const_w ? vol + j : wv + b), m), g, acc);
-      // w V_P mu of the bond seen from N: w = delta |xi|^-1 (wd = delta, w1 = 0) or 1 (wd = 0, w1 = 1, exact)
-      const __m256d cji = _mm256_mul_pd(_mm256_fmadd_pd(il, wd, w1), _mm256_mul_pd(vi, m));
+      // w V_P mu of the bond seen from N (w = 1: V_P mu)
+      const __m256d cji = const_w ? _mm256_mul_pd(vi, m) : _mm256_mul_pd(_mm256_broadcast_sd(wb + b), _mm256_mul_pd(vi, m));
       double* fj = f + 3 * j;  // f_N -= w V_P mu g: x, y as one 128-bit pair, z alone
       const __m128d cj = _mm256_castpd256_pd128(cji);
       _mm_storeu_pd(fj, _mm_fnmadd_pd(cj, _mm256_castpd256_pd128(g), _mm_loadu_pd(fj)));
@@ -366,17 +365,17 @@ void sym_eig4(const double* A, double* lam, double* Q) {
 
 void stretch_damage_deformation(std::size_t n, const std::size_t* off, const std::int32_t* nbr, const double* wv,
                                 const double* ilen, double* mu, const double* x, const double* y, const double* s1,
-                                const double* s2, const double* vol, double wdelta, double* Nsum, double* Nlsum,
+                                const double* s2, const double* vol, const double* w, double* Nsum, double* Nlsum,
                                 std::uint8_t* dirty) {
 #ifdef TFSI_PD_X86_SIMD
   if (simd_enabled()) {
-    if (wdelta > 0.0)
+    if (w)
       return stretch_damage_deformation_avx2<false>(n, off, nbr, wv, ilen, mu, x, y, s1, s2, vol, Nsum, Nlsum, dirty);
     return stretch_damage_deformation_avx2<true>(n, off, nbr, wv, ilen, mu, x, y, s1, s2, vol, Nsum, Nlsum, dirty);
   }
 #else
   (void)vol;
-  (void)wdelta;
+  (void)w;
 #endif
   stretch_damage_deformation_scalar(n, off, nbr, wv, ilen, mu, x, y, s1, s2, Nsum, Nlsum, dirty);
 }
@@ -384,26 +383,25 @@ void stretch_damage_deformation(std::size_t n, const std::size_t* off, const std
 template <bool vector_form>
 void correspondence_forces(std::size_t n, const std::size_t* off, const std::int32_t* nbr, const double* wv,
                            const double* ilen, const double* mu, const double* x, const double* y,
-                           const double* vol, double wdelta, const double* G, const int* motion, double* f) {
+                           const double* vol, const double* w, const double* G, const int* motion, double* f) {
 #ifdef TFSI_PD_X86_SIMD
   if constexpr (vector_form)
     if (simd_enabled()) {
-      if (wdelta > 0.0)
-        return correspondence_forces_avx2<false>(n, off, nbr, wv, ilen, mu, x, y, vol, wdelta, G, motion, f);
-      return correspondence_forces_avx2<true>(n, off, nbr, wv, ilen, mu, x, y, vol, wdelta, G, motion, f);
+      if (w) return correspondence_forces_avx2<false>(n, off, nbr, wv, ilen, mu, x, y, vol, w, G, motion, f);
+      return correspondence_forces_avx2<true>(n, off, nbr, wv, ilen, mu, x, y, vol, w, G, motion, f);
     }
 #else
   (void)vol;
-  (void)wdelta;
+  (void)w;
 #endif
   correspondence_forces_scalar<vector_form>(n, off, nbr, wv, ilen, mu, x, y, G, motion, f);
 }
 
 template void correspondence_forces<true>(std::size_t, const std::size_t*, const std::int32_t*, const double*,
                                           const double*, const double*, const double*, const double*, const double*,
-                                          double, const double*, const int*, double*);
+                                          const double*, const double*, const int*, double*);
 template void correspondence_forces<false>(std::size_t, const std::size_t*, const std::int32_t*, const double*,
                                            const double*, const double*, const double*, const double*, const double*,
-                                           double, const double*, const int*, double*);
+                                           const double*, const double*, const int*, double*);
 
 }  // namespace tfsi::pd::kernels

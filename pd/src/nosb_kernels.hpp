@@ -35,11 +35,11 @@ void sym_eig4(const double* A, double* lam, double* Q);
 // are flagged (their K^-1 must be rebuilt). Nlsum = sum_N w mu (Y x xi) V_N / |xi| (for the
 // consistent stabilisation term). Bond factors depend only on the two end positions, so the
 // result does not depend on loop order.
-// vol (N) and wdelta: as for correspondence_forces (with w = 1 the SIMD forms read V_N from vol instead of
+// vol (N) and w: as for correspondence_forces (with w = 1 the SIMD forms read V_N from vol instead of
 // streaming the per-bond wv, which then equals it bit for bit).
 void stretch_damage_deformation(std::size_t n, const std::size_t* off, const std::int32_t* nbr, const double* wv,
                                 const double* ilen, double* mu, const double* x, const double* y, const double* s1,
-                                const double* s2, const double* vol, double wdelta, double* Nsum, double* Nlsum,
+                                const double* s2, const double* vol, const double* w, double* Nsum, double* Nlsum,
                                 std::uint8_t* dirty);
 
 // Per-particle record G of the pair pass, stride kGStride = 24 doubles (192 bytes: three cache lines when
@@ -54,11 +54,12 @@ constexpr int kGA = 0, kGC = 12, kGc = 3;
 // Pass 3: pairwise forces (6) with T = T_c + T_s (8), (11)-(13), per bond
 //   w mu V_N [ (A_P + A_N) xi + ((c_P + c_N) Y - (c_P F_P + c_N F_N) xi) / |xi| ]   (vector_form), or with
 // the stabilisation along the reference bond exactly as (12), c (xi.z) xi / |xi|^3 (vector_form = false).
-// vol (N) and wdelta (delta for Influence::InverseLength, 0 for Constant) give the weight w V_P of the bond
-// seen from N: the SIMD form of vector_form visits each bond once and applies it to both ends.
+// wv = w V_N per bond; vol (N) and w (the influence w(|xi|) per bond, nullptr for w = 1) give the weight
+// w V_P of the bond seen from N: the SIMD form of vector_form visits each bond once and applies it to both
+// ends (w depends on |xi| only, so it is the same from both ends).
 template <bool vector_form>
 void correspondence_forces(std::size_t n, const std::size_t* off, const std::int32_t* nbr, const double* wv,
                            const double* ilen, const double* mu, const double* x, const double* y,
-                           const double* vol, double wdelta, const double* G, const int* motion, double* f);
+                           const double* vol, const double* w, const double* G, const int* motion, double* f);
 
 }  // namespace tfsi::pd::kernels

@@ -8,6 +8,7 @@ set(TFSI_PD_TESTS
   test_pd_adhesion
   test_pd_heterogeneity
   test_pd_checkpoint
+  test_pd_influence
 )
 foreach(t ${TFSI_PD_TESTS})
   add_executable(${t} ${t}.cpp)

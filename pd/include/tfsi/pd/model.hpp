@@ -17,10 +17,17 @@
 
 namespace tfsi::pd {
 
+// Influence function w(|xi|) of the bond weights: one w multiplies every bond term, in the shape tensor (9),
+// the deformation gradient (10), the force state (8), the stabilisation (11)-(13) and the adhesive bonds
+// (46)-(49), without renormalisation (the correspondence part (8) is invariant to a constant factor in w;
+// the stabilisation and the adhesion scale with it).
 enum class Influence : std::uint8_t {
-  Constant,      // w = 1
-  InverseLength  // w = delta / |xi|
+  Constant,       // w = 1 (the default)
+  InverseLength,  // w = delta / |xi|
+  Conical,        // w = 1 - |xi| / delta
+  Gaussian        // w = exp(-(2 |xi| / delta)^2), standard deviation delta / 2
 };
+double influence_weight(Influence w, double len, double delta);
 
 // Form of the Li et al. stabilisation T_s (11)-(13), z = Y - F xi, c = 9 kappa / (pi delta^4):
 //  Printed: (12) as printed, T_s = w c (xi.z) xi / |xi|^3. Neither frame-indifferent (for a non-affine
@@ -212,7 +219,7 @@ class Model {
   // bonds (CSR)
   std::vector<std::size_t> off_;
   std::vector<std::int32_t> nbr_;
-  std::vector<double> wv_, ilen_, mu_;
+  std::vector<double> wv_, w_, ilen_, mu_;  // w V_N, w (empty for w = 1), 1/|xi|, mu
 
   // anchors and adhesive bonds (CSR over particles)
   std::vector<double> xa_, va_;
