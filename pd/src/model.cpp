@@ -9,6 +9,7 @@
 #include "tfsi/pd/cell_list.hpp"
 #include "tfsi/pd/laws.hpp"
 #include "tfsi/pd/mat3.hpp"
+#include "tfsi/pd/pull_off.hpp"
 
 namespace tfsi::pd {
 
@@ -146,6 +147,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   v_.assign(3 * n_, 0.0);
   a_.assign(3 * n_, 0.0);
   f_.assign(3 * n_, 0.0);
+  fw_.assign(3 * n_, 0.0);
   b_.assign(3 * n_, 0.0);
   law_.assign(n_, material.law);
   mu_c_.assign(n_, material.mu);
@@ -154,7 +156,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   rho_.assign(n_, material.rho);
   s1_.assign(n_, material.s1);
   s2_.assign(n_, material.s2);
-  ka_.assign(n_, material.ka);
+  ka_.assign(n_, resolve_ka(material));
   kb_.assign(n_, material.kb);
   s1a_.assign(n_, material.s1a);
   s2a_.assign(n_, material.s2a);
@@ -278,12 +280,23 @@ void Model::set_material(std::size_t i, const MaterialParams& m) {
   rho_[i] = m.rho;
   s1_[i] = m.s1;
   s2_[i] = m.s2;
-  ka_[i] = m.ka;
+  ka_[i] = resolve_ka(m);
   kb_[i] = m.kb;
   s1a_[i] = m.s1a;
   s2a_[i] = m.s2a;
   forces_stale_ = true;
 }
+double Model::resolve_ka(const MaterialParams& m) {
+  if (!(m.sa > 0.0)) return m.ka;
+  // k_a such that a flat wall on this lattice (anchors to the horizon's depth, this influence function) holds a
+  // uniform normal pull of m.sa: (46)-(49) are linear in k_a up to the bond factors, which do not depend on it.
+  for (const auto& c : strength_cache_)
+    if (c[0] == m.s1a && c[1] == m.s2a) return m.sa / c[2];
+  const double per_ka = flat_wall_normal_strength(opt_.horizon_factor, opt_.influence, m.s1a, m.s2a);
+  strength_cache_.push_back({m.s1a, m.s2a, per_ka});
+  return m.sa / per_ka;
+}
+
 void Model::set_material(const MaterialParams& m) {
   for (std::size_t i = 0; i < n_; ++i) set_material(i, m);
 }
@@ -445,6 +458,7 @@ void Model::compute_forces() {
   // 4. Adhesion (46)-(49) with irreversible bilinear damage, surface damage (52). A particle with
   //    k_a = 0 holds no adhesive bonds (it collides with the anchors instead).
   const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  std::fill(fw_.begin(), fw_.end(), 0.0);
   for (std::size_t i = 0; i < n_; ++i) {
     if (a_off_[i + 1] == a_off_[i] || !(ka_[i] > 0.0)) {
       dg_[i] = 0.0;
@@ -467,6 +481,7 @@ void Model::compute_forces() {
     }
     // (52): broken anchoring bonds over all bonds (adhesive and internal) of P, by volume.
     dg_[i] = broken / (sumva_[i] + sumv_[i]);
+    for (int k = 0; k < 3; ++k) fw_[3 * i + k] = fa[k];  // also on prescribed particles (the grip's reaction)
     if (motion_[i] < 0)
       for (int k = 0; k < 3; ++k) f_[3 * i + k] += fa[k];
   }
@@ -498,7 +513,10 @@ void Model::compute_forces() {
           fn = std::max(0.0, fn - 2.0 * opt_.contact_damping * std::sqrt(k * rho_[i]) * vn);
         }
         const double c = fn / r;
-        for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
+        for (int k = 0; k < 3; ++k) {
+          f_[3 * i + k] += c * e[k];
+          fw_[3 * i + k] += c * e[k];
+        }
       });
     }
   }
@@ -752,7 +770,7 @@ double Model::stabilisation_energy() const {
 
 std::size_t Model::memory_bytes() const {
   auto vb = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
-  std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
+  std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(fw_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
                   vb(kappa_) + vb(rho_) + vb(s1_) + vb(s2_) + vb(ka_) + vb(kb_) + vb(s1a_) + vb(s2a_) + vb(motion_);
   s += vb(Kinv_) + vb(kmin_) + vb(Kl_) + vb(Nl_) + vb(F_) + vb(P_) + vb(G_) + vb(d_) + vb(dg_) + vb(sumv_) + vb(kdirty_) + vb(kbad_);
   s += vb(off_) + vb(nbr_) + vb(wv_) + vb(w_) + vb(ilen_) + vb(mu_);

@@ -9,6 +9,7 @@ set(TFSI_PD_TESTS
   test_pd_heterogeneity
   test_pd_checkpoint
   test_pd_influence
+  test_pd_pull_off
 )
 foreach(t ${TFSI_PD_TESTS})
   add_executable(${t} ${t}.cpp)

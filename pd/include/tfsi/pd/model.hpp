@@ -6,6 +6,7 @@
 //
 // Arrays are flat and interleaved: positions x0 y0 z0 x1 ..., tensors row-major 9 per particle.
 // Units are whatever the caller uses consistently (SI in the project).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -155,6 +156,9 @@ class Model {
   const double* deformation_gradient() const { return F_.data(); }  // F_P (10), 9N
   const double* stress() const { return P_.data(); }                // degraded first PK stress, 9N
   const double* force_density() const { return f_.data(); }         // internal+adhesion+collision, 3N
+  // The wall's part of it, adhesion (46) + collision (50), 3N; the adhesion also on prescribed particles
+  // (which receive no force): sum V_P of it is the force the walls exert on the body.
+  const double* wall_force_density() const { return fw_.data(); }
   // Recompute forces/F/stress at the current positions (also done by step()); ensure_forces() only
   // when positions, materials or bonds changed since the last evaluation.
   void compute_forces();
@@ -194,6 +198,7 @@ class Model {
 
  private:
   void build_families();
+  double resolve_ka(const MaterialParams& m);  // m.ka, or k_a from the strength m.sa (cached per s1a, s2a)
   void update_shape_tensor(std::size_t i);
   void refresh_accelerations();
 
@@ -205,7 +210,7 @@ class Model {
   bool forces_stale_ = true, accel_stale_ = true;
 
   // particles (SoA)
-  std::vector<double> x_, y_, v_, a_, f_, b_, vol_;
+  std::vector<double> x_, y_, v_, a_, f_, fw_, b_, vol_;
   std::vector<double> drag_u_, drag_c_;  // empty: no drag
   std::vector<Law> law_;
   std::vector<double> mu_c_, beta_, kappa_, rho_, s1_, s2_, ka_, kb_, s1a_, s2a_;
@@ -228,6 +233,7 @@ class Model {
   std::vector<double> a_wv_, a_ilen_, a_mu_;
   std::vector<double> sumva_;
   CellList anchor_cells_;  // anchors binned by r_c for the collision search (50)
+  std::vector<std::array<double, 3>> strength_cache_;  // (s1a, s2a, flat-wall pull-off stress per unit k_a)
 };
 
 }  // namespace tfsi::pd
