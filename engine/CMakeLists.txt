@@ -5,7 +5,7 @@ add_subdirectory(output)
 add_subdirectory(pd_mpi)
 
 # The engine executable: orchestrates config, coupling, particles and output.
-add_library(tfsi_engine_core STATIC src/rigid_cloud.cpp src/wall_anchors.cpp src/pmesh_transfer.cpp src/pd_material.cpp src/rigid_projection.cpp
+add_library(tfsi_engine_core STATIC src/rigid_cloud.cpp src/wall_anchors.cpp src/pmesh_transfer.cpp src/pd_material.cpp src/adhesion_calibration.cpp src/rigid_projection.cpp
             src/coupled_run.cpp)
 target_include_directories(tfsi_engine_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tfsi_engine_core PUBLIC tfsi_config tfsi_output tfsi_coupling tfsi_interp tfsi_pd tfsi_pd_mpi PRIVATE tfsi_warnings)
@@ -19,3 +19,4 @@ set_target_properties(tfsi-engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 configure_file(launcher/tfsi.in ${CMAKE_BINARY_DIR}/bin/tfsi COPYONLY)
 file(CHMOD ${CMAKE_BINARY_DIR}/bin/tfsi PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 configure_file(launcher/tfsi_post.py ${CMAKE_BINARY_DIR}/bin/tfsi_post.py COPYONLY)
+configure_file(launcher/tfsi_calibrate_plot.py ${CMAKE_BINARY_DIR}/bin/tfsi_calibrate_plot.py COPYONLY)

@@ -1,6 +1,7 @@
 // tfsi-engine: the PD + pMesh engine, the second program of the MPMD job
 //   mpirun -np N pimpleFoam -parallel : -np M tfsi-engine run run.yaml
 // (normally launched through bin/tfsi, which also validates the config before starting any MPI job).
+#include "adhesion_calibration.hpp"
 #include "coupled_run.hpp"
 #include "rigid_cloud.hpp"
 #include "tfsi/config/run_config.hpp"
@@ -22,6 +23,8 @@ const char* const usage =
     "                                       from the checkpoint at the fluid's start time (docs/checkpoint.md)\n"
     "       tfsi-engine check CONFIG.yaml   validate the config (no MPI); exit 0 if valid, 2 if not\n"
     "       tfsi-engine info CONFIG.yaml    what the scene will compute: bodies, particles, work, memory\n"
+    "       tfsi-engine calibrate adhesion CONFIG.yaml [--out DIR] ...\n"
+    "                                       virtual pull-off test of the adhesive materials (PD only)\n"
     "       tfsi-engine schema              print the config reference (docs/config.md)\n"
     "       tfsi-engine --version | --help\n";
 
@@ -31,6 +34,7 @@ int check(const std::string& path) {
     std::printf("%s: valid (run '%s', %zu bod%s, d_p = %g m, output in %s)\n", path.c_str(), cfg.run.name.c_str(),
                 cfg.bodies.size(), cfg.bodies.size() == 1 ? "y" : "ies", cfg.particles.spacing,
                 cfg.run.output_dir.c_str());
+    tfsi::engine::print_adhesion_in_force(cfg, stdout);  // k_a and the interface strength in force
     return 0;
   } catch (const tfsi::config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
@@ -78,6 +82,12 @@ int run(const std::string& path, bool restart) {
   // Collective over the real world, in the same order as the adapter: split, then connect.
   MPI_Comm app = tfsi::coupling::split_app_world();
   MPI_Comm inter = tfsi::coupling::connect(app, tfsi::coupling::engine_app);
+  int app_rank = 0;
+  MPI_Comm_rank(app, &app_rank);
+  if (app_rank == 0 && cfg.pd.influence != tfsi::config::Influence::Constant)  // issue 16: not yet in make_pd_model
+    std::printf("[tfsi engine] warning: pd.influence '%s' is used by tfsi calibrate, not yet by the coupled run "
+                "(constant w; its model set-up does not call engine::pd_options yet)\n",
+                tfsi::config::to_string(cfg.pd.influence).c_str());
   int status = 0;
   try {
     status = tfsi::engine::run_coupled(cfg, app, inter, restart);
@@ -108,6 +118,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "info" && argc == 3) return info(argv[2]);
   if (cmd == "check" && argc == 3) return check(argv[2]);
+  if (cmd == "calibrate") return tfsi::engine::calibrate_adhesion(std::vector<std::string>(argv + 2, argv + argc));
   const bool restart = argc > 2 && std::string(argv[argc - 1]) == "--restart";
   const int nargs = argc - (restart ? 1 : 0);
   if (cmd == "run" && nargs == 3) return run(argv[2], restart);

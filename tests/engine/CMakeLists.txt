@@ -60,3 +60,9 @@ add_executable(test_engine_wall_anchors test_wall_anchors.cpp)
 target_link_libraries(test_engine_wall_anchors PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.wall_anchors COMMAND test_engine_wall_anchors)
 set_tests_properties(engine.wall_anchors PROPERTIES LABELS engine)
+
+# --- interface strength and the virtual pull-off test (engine core) -------------------------------------
+add_executable(test_engine_adhesion test_adhesion_calibration.cpp)
+target_link_libraries(test_engine_adhesion PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
+add_test(NAME engine.adhesion_calibration COMMAND test_engine_adhesion)
+set_tests_properties(engine.adhesion_calibration PROPERTIES LABELS engine)

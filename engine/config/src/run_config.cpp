@@ -49,6 +49,14 @@ std::string to_string(ProgressMode m) {
   }
   return "?";
 }
+std::string to_string(Influence w) {
+  switch (w) {
+    case Influence::Constant: return "constant";
+    case Influence::Conical: return "conical";
+    case Influence::Gaussian: return "gaussian";
+  }
+  return "?";
+}
 std::string to_string(InternalFluid f) {
   switch (f) {
     case InternalFluid::Rigid: return "rigid";
@@ -146,6 +154,7 @@ MaterialSpec build_material(const YAML::Node& m) {
   if (m["damage_onset"]) mat.damage_onset = m["damage_onset"].as<double>();
   if (m["damage_break"]) mat.damage_break = m["damage_break"].as<double>();
   mat.adhesion = m["adhesion"].as<double>();
+  if (m["adhesion_strength"]) mat.adhesion_strength = m["adhesion_strength"].as<double>();
   mat.adhesion_onset = m["adhesion_onset"].as<double>();
   mat.adhesion_break = m["adhesion_break"].as<double>();
   if (m["collision_stiffness"]) mat.collision_stiffness = m["collision_stiffness"].as<double>();
@@ -212,6 +221,8 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.pd.stability = r["pd"]["stability"].as<double>();
   c.pd.max_substeps = static_cast<int>(r["pd"]["max_substeps"].as<double>());
   c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
+  c.pd.influence = from_name(r["pd"]["influence"].as<std::string>(),
+                             {Influence::Constant, Influence::Conical, Influence::Gaussian});
 
   const YAML::Node dg = r["diagnostics"];
   if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
@@ -291,7 +302,10 @@ void emit_material(YAML::Emitter& e, const MaterialSpec& m) {
   emit_num(e, "rho", m.rho);
   if (m.damage_onset) emit_num(e, "damage_onset", *m.damage_onset);
   if (m.damage_break) emit_num(e, "damage_break", *m.damage_break);
-  emit_num(e, "adhesion", m.adhesion);
+  if (m.adhesion_strength)
+    emit_num(e, "adhesion_strength", *m.adhesion_strength);
+  else
+    emit_num(e, "adhesion", m.adhesion);
   emit_num(e, "adhesion_onset", m.adhesion_onset);
   emit_num(e, "adhesion_break", m.adhesion_break);
   emit_num(e, "collision_stiffness", m.collision());
@@ -397,6 +411,7 @@ std::string resolved_yaml(const RunConfig& c) {
   emit_num(e, "stability", c.pd.stability);
   e << YAML::Key << "max_substeps" << YAML::Value << c.pd.max_substeps;
   emit_num(e, "stabilisation_scale", c.pd.stabilisation_scale);
+  e << YAML::Key << "influence" << YAML::Value << to_string(c.pd.influence);
   e << YAML::EndMap;
 
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;

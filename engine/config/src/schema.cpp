@@ -42,6 +42,7 @@ void declare_material(const std::function<void(Entry)>& add, const std::string& 
   add(key(section, "damage_break", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s2 at which a bond breaks (14); > damage_onset."));
 
   add(key(section, "adhesion", VT::Number).def("0").ge(0).in("Pa").doc_("Adhesive constant k_a of (46) to the anchors of `walls`; 0: no adhesive bonds, the body only collides with the wall (50)."));
+  add(key(section, "adhesion_strength", VT::Number).optional("adhesion (k_a) as given").gt(0).in("Pa").doc_("Interface strength: the pull-off stress of a flat wall, as pull-off experiments report it; the alternative to `adhesion`. The PD model sets k_a = adhesion_strength / (sigma_n / k_a), with sigma_n / k_a the uniform flat-wall pull-off stress per unit k_a of its lattice (horizon_ratio, pd.influence, adhesion_onset/break; anchors to the horizon's depth): 0.0525 for horizon_ratio 3 and the constant influence, i.e. k_a = 19.05 adhesion_strength. `tfsi check` prints both; `tfsi calibrate adhesion` runs the virtual test (docs/pd.md, 'Interface strength')."));
   add(key(section, "adhesion_onset", VT::Number).def("1.03").gt(1).doc_("Stretch s_1a at which adhesive bonds start to soften (49)."));
   add(key(section, "adhesion_break", VT::Number).def("1.05").gt(1).doc_("Stretch s_2a at which an adhesive bond breaks (49); > adhesion_onset."));
   add(key(section, "collision_stiffness", VT::Number).optional("100 * kappa (the paper's k_b)").gt(0).in("Pa").doc_("Boundary collision constant k_b of (50)."));
@@ -121,6 +122,7 @@ std::vector<Entry> declare() {
   add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
   add(key("pd", "stabilisation_scale", VT::Number).def("0.333").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's, which stiffens bending about 2x when the horizon is a large fraction of a body's thickness (PD cantilever 6.0 mm vs Timoshenko 13.8 mm); 1/3, the default, gives the elastic beam of Section 3.5 within 1 % of the references and still suppresses the zero-energy modes (docs/pd.md, 'Stabilisation and bending')."));
+  add(key("pd", "influence", VT::String).def("constant").one_of({"constant", "conical", "gaussian"}).doc_("Influence function w(|xi|) of every bond sum: the shape tensor (9), the deformation gradient (10), the force state (8), the stabilisation (11)-(13) and the adhesion (46). constant: w = 1 (the default); conical: 1 - |xi| / delta; gaussian: exp(-(2 |xi| / delta)^2). Without renormalisation: the correspondence force does not depend on a constant factor in w, the stabilisation and the adhesion scale with it (a flat wall's strength per unit k_a: 0.0525 / 0.0130 / 0.0068 at horizon_ratio 3; docs/pd.md, 'Influence functions'). Honoured by pd::Options through engine::pd_options (tfsi calibrate); the coupled run takes it once its model set-up calls that function."));
   add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
   add(key("pd", "contact_damping", VT::Number).def("0").ge(0).le(1).doc_("Damping ratio of the collision springs (50): a normal dashpot 2 zeta sqrt(k rho_s) per unit volume on a particle touching an anchor it holds no adhesive bond to (k: the spring's stiffness), the contact force kept repulsive. 0 (the paper's): elastic contact."));
 
@@ -173,6 +175,12 @@ std::vector<Rule> declare_rules() {
                              "damage_onset and damage_break must be given together");
                    if (a && !(res["damage_onset"].as<double>() < res["damage_break"].as<double>()))
                      fail_at(in["damage_break"], path + ".damage_break", "damage_break must be greater than damage_onset");
+                 }});
+    r.push_back({section, "adhesion and adhesion_strength are alternatives: give at most one.",
+                 [](const YAML::Node& in, const YAML::Node&, const std::string& path) {
+                   if (in["adhesion"] && in["adhesion_strength"])
+                     fail_at(in["adhesion_strength"], path + ".adhesion_strength",
+                             "give adhesion (k_a) or adhesion_strength (a pull-off stress), not both");
                  }});
     r.push_back({section, "adhesion_onset < adhesion_break.",
                  [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {

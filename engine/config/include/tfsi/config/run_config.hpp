@@ -75,6 +75,8 @@ struct MaterialSpec {
   double mu = 0, beta = 2, kappa = 0, rho = 0;
   std::optional<double> damage_onset, damage_break;  // s1, s2 of (14); unset: no damage
   double adhesion = 0;                       // k_a of (46); 0: no adhesion
+  std::optional<double> adhesion_strength;   // pull-off stress (Pa), the alternative to adhesion: the PD model
+                                             // sets k_a from it with the flat-wall strength of its lattice
   double adhesion_onset = 1.03, adhesion_break = 1.05;  // s_1a, s_2a of (49)
   std::optional<double> collision_stiffness;  // k_b of (50); unset: 100 kappa
   double collision() const { return collision_stiffness ? *collision_stiffness : 100.0 * kappa; }
@@ -156,6 +158,9 @@ struct ForcingSection {
   RampSpec ramp;
 };
 
+// pd.influence: the influence function w(|xi|) of (8)-(13) and (46) (pd::Influence).
+enum class Influence { Constant, Conical, Gaussian };
+
 struct PdSection {
   double damping = 0;    // theta of (19)-(22), 1/s
   double courant = 0.01; // particle Courant limit of the sub-cycles
@@ -167,6 +172,7 @@ struct PdSection {
   double stability = 0.25;         // safety factor of the elastic sub-step limit
   int max_substeps = 100000;       // run-time guard on the sub-steps per fluid step
   double stabilisation_scale = 0.333;  // factor on the stabilisation coefficient of (12)
+  Influence influence = Influence::Constant;  // w of (8)-(13), (46)
 };
 
 // Force diagnostics; Cd and Cl (43) when both reference values are given.
@@ -211,5 +217,6 @@ std::string to_string(BodyKind k);
 std::string to_string(MaterialLaw l);
 std::string to_string(ShapeType t);
 std::string to_string(InternalFluid f);
+std::string to_string(Influence w);
 
 }  // namespace tfsi::config
