@@ -85,7 +85,7 @@ PullOffResult pull_off_test(const PullOffSpec& sp) {
   const Options& o = sp.options;
   const double dp = o.dp, h = o.horizon_factor;
   const int R = static_cast<int>(std::ceil(h - 1e-12));
-  const int np = sp.patch > 0 ? sp.patch : 4 * R, nh = sp.height > 0 ? sp.height : 3 * R;
+  const int np = sp.patch > 0 ? sp.patch : 4 * R, nh = sp.height > 0 ? sp.height : 2 * R;
   const int ng = sp.grip > 0 ? sp.grip : R;
   if (ng >= nh && !sp.rigid) throw std::invalid_argument("pd::pull_off_test: the grip must leave free layers");
   const double depth = sp.anchor_depth > 0.0 ? sp.anchor_depth : h;
@@ -147,7 +147,9 @@ PullOffResult pull_off_test(const PullOffSpec& sp) {
     prev_s = s;
     const auto& af = m.adhesive_factor();
     r.separated = std::all_of(af.begin(), af.end(), [](double q) { return q == 0.0; });
-    if (r.separated || u >= travel) break;
+    // Done when every adhesive bond is broken, or once past the peak the traction has fallen below
+    // sp.tail of it (the rest of the work of separation is then at most about that fraction).
+    if (r.separated || u >= travel || (u > r.u_peak && s < sp.tail * r.peak && r.peak > 0.0)) break;
   }
   return r;
 }

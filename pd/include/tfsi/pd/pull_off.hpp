@@ -42,7 +42,7 @@ struct PullOffSpec {
   Options options;              // lattice (dp, horizon_factor), influence, stabilisation, stability
   MaterialParams material;      // the body's material with its adhesion (k_a, or the strength sa)
   int patch = 0;                // side of the square patch in particles (0: 4 horizons)
-  int height = 0;               // particle layers above the wall, the grip included (0: 3 horizons)
+  int height = 0;               // particle layers above the wall, the grip included (0: 2 horizons)
   int grip = 0;                 // top layers moved with the grip (0: one horizon)
   double anchor_depth = 0.0;    // anchor layer thickness / d_p (0: the horizon)
   Vec3 direction{0.0, 0.0, 1.0};  // motion of the grip; z is the wall normal (into the body)
@@ -50,6 +50,7 @@ struct PullOffSpec {
   double speed = 0.0;           // grip speed, m/s (0: 1e-3 of the P-wave speed; rigid: the P-wave speed)
   double damping = -1.0;        // theta of (22) during the test (< 0: the P-wave speed over the patch height)
   double record = 2e-3;         // grip travel between two recorded samples / d_p
+  double tail = 0.0;            // stop once past the peak the traction is below tail * peak (0: at separation)
 };
 
 struct PullOffResult {
@@ -60,7 +61,7 @@ struct PullOffResult {
   double area = 0.0;                // contact area patch^2 d_p^2, m^2
   std::size_t particles = 0, anchors = 0, adhesive_bonds = 0;
   long substeps = 0;
-  bool separated = false;           // every adhesive bond broken at the end
+  bool separated = false;           // every adhesive bond broken at the end (else: stopped by tail)
 };
 
 PullOffResult pull_off_test(const PullOffSpec& spec);
