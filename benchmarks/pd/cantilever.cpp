@@ -11,6 +11,9 @@
 //
 // Usage: cantilever [--n N | --dp DP] [--influence constant|conical|gaussian|inverse-length]
 //                   [--stabilisation consistent|printed|none] [--scale S] [--force F] [--t-end T] [--stability S]
+//                   [--damping THETA]
+//   --damping THETA: theta of (22) (default 20 1/s, overdamped; about 13 is critical for the first bending mode,
+//   omega_1 ~ 6.6 rad/s, and reaches rest in about half the time).
 //   --stability S: Options::stability of the elastic sub-step limit (default 0.25; the rest state does not depend on
 //   it, 1 is stable here and 4x cheaper).
 //   --n N: particles across the thickness h = 0.1 m (d_p = h / N; default 10, the coupled beam's d_p 0.01).
@@ -70,7 +73,7 @@ double section_deflection(const Model& m, double dp, double yq) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  double dp = kH / 10, scale = 1.0, force = 4.93, t_end = 6.0, stability = 0.25;
+  double dp = kH / 10, scale = 1.0, force = 4.93, t_end = 6.0, stability = 0.25, damping = 20.0;
   std::string form = "consistent", wname = "constant";
   Influence w = Influence::Constant;
   for (int a = 1; a < argc; ++a) {
@@ -87,12 +90,13 @@ int main(int argc, char** argv) {
     else if (k == "--force") force = std::atof(v);
     else if (k == "--t-end") t_end = std::atof(v);
     else if (k == "--stability") stability = std::atof(v);
+    else if (k == "--damping") damping = std::atof(v);
     else if (k == "--stabilisation") form = v;
     else if (k == "--influence" && parse_influence(v, w)) wname = v;
     else {
       std::fprintf(stderr,
                    "usage: cantilever [--n N | --dp DP] [--influence constant|conical|gaussian|inverse-length]\n"
-                   "                  [--stabilisation consistent|printed|none] [--scale S] [--force F] [--t-end T] [--stability S]\n");
+                   "                  [--stabilisation consistent|printed|none] [--scale S] [--force F] [--t-end T] [--stability S] [--damping THETA]\n");
       return 2;
     }
   }
@@ -104,7 +108,7 @@ int main(int argc, char** argv) {
       for (int k = 0; k < nz; ++k) x.insert(x.end(), {0.45 + (i + 0.5) * dp, (j + 0.5) * dp, -0.2 + (k + 0.5) * dp});
   Options o;
   o.dp = dp;
-  o.damping = 20;
+  o.damping = damping;
   o.influence = w;
   o.stabilise = form != "none";
   if (form == "printed") o.stabilisation_form = StabilisationForm::Printed;
