@@ -36,7 +36,7 @@ from the fluid; `--solid-force reaction --gmax 0.9` makes them feel minus the fo
 0.3 %); gMax above 0.9 lets the interior pressure of the deforming beam feed back unstably at d_p = 0.025.
 
 usage: beam.py [--dp 0.025] [--ts 0.5] [--t-end 6] [--dt 1e-3] [--solid-force slip|reaction] [--gmax G]
-               [--out DIR] [--plot FILE.png]
+               [--stabilisation-scale S] [--influence constant|conical|gaussian] [--out DIR] [--plot FILE.png]
 """
 import argparse
 import json
@@ -199,7 +199,7 @@ def yaml_vec(v):
 
 
 def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interval, solid_force="auto",
-                stabilisation_scale=None):
+                stabilisation_scale=None, influence=None):
     bx = GEOMETRY[geometry]["beam_x"]
     foot = -3 * dp  # one horizon (3 d_p) of clamped particles below the floor, outside the fluid mesh
     body = f"""  - name: beam
@@ -211,6 +211,7 @@ def make_config(path, name, dp, geometry, ts, ramp, kind, damping, output_interv
     material: {{law: neo_hookean, mu: {G:.10g}, kappa: {K:.10g}, rho: {RHO_S}}}
 """
     stab = "" if stabilisation_scale is None else f", stabilisation_scale: {stabilisation_scale}"
+    stab += "" if influence is None else f", influence: {influence}"
     fc.write(path, f"""version: 1
 run: {{name: {name}, output_dir: output, output_interval: {output_interval}, progress: plain}}
 fluid: {{rho: {RHO_F}}}
@@ -267,11 +268,13 @@ def run_one(a, dp, ts):
         name += f"_g{a.gmax:g}".replace(".", "p")
     if a.stabilisation_scale is not None:
         name += f"_s{a.stabilisation_scale:g}".replace(".", "p")
+    if a.influence is not None:
+        name += "_" + a.influence
     src = os.path.join(a.out, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
     cells = make_case(os.path.join(src, "case"), dp, geometry, a.t_end, a.dt, a.output_interval, a.gmax)
     make_config(os.path.join(src, "run.yaml"), name, dp, geometry, ts, a.ramp, a.kind, a.damping,
-                a.output_interval, a.solid_force, a.stabilisation_scale)
+                a.output_interval, a.solid_force, a.stabilisation_scale, a.influence)
     run_dir = os.path.join(a.out, name)
     if a.setup_only:
         print(f"{name}: case and config in {src} ({cells} cells)")
@@ -350,6 +353,8 @@ def main():
     ap.add_argument("--output-interval", type=float, default=0.02)
     ap.add_argument("--stabilisation-scale", type=float, default=None,
                     help="pd.stabilisation_scale (default: the engine's, 1/3; docs/pd.md, 'Stabilisation and bending')")
+    ap.add_argument("--influence", choices=["constant", "conical", "gaussian"], default=None,
+                    help="pd.influence (default: the engine's, constant; docs/pd.md, 'Influence functions')")
     ap.add_argument("--damping", type=float, default=10.0,
                     help="pd.damping theta [1/s]: the paper's gamma = 0.005 (Section 2.5) at its dt = 1e-3 s, "
                          "theta = 2 gamma / dt (22)")

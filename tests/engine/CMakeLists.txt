@@ -66,3 +66,8 @@ add_executable(test_engine_adhesion test_adhesion_calibration.cpp)
 target_link_libraries(test_engine_adhesion PRIVATE tfsi_engine_core tfsi_catch_main tfsi_warnings)
 add_test(NAME engine.adhesion_calibration COMMAND test_engine_adhesion)
 set_tests_properties(engine.adhesion_calibration PROPERTIES LABELS engine)
+
+# --- tfsi sweep on a fake runner (no coupled runs) ---------------------------------------------------------
+add_test(NAME engine.sweep COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.py
+                                   ${CMAKE_BINARY_DIR}/bin/tfsi_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/sweep_work)
+set_tests_properties(engine.sweep PROPERTIES LABELS engine TIMEOUT 120)
