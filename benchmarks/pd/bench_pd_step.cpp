@@ -1,6 +1,8 @@
 // Benchmark: time per full NOSB-PD step (damage check, F, Ogden stress, consistent stabilisation,
 // pairwise forces, Verlet update) on a simple cubic lattice with delta = 3 dp, one core.
-// Usage: bench_pd_step [n_side ...]   (default 27 and 58: 19,683 and 195,112 particles)
+// Usage: bench_pd_step [--influence constant|conical|gaussian|all] [n_side ...]
+//   (default 27 and 58: 19,683 and 195,112 particles; --influence all: one row per influence function, the
+//   constant w = 1 first as the peer of the others, in the same run)
 #include <algorithm>
 #include <cmath>
 #include <chrono>
@@ -29,15 +31,30 @@ bool simd_kernels_expected() {
 
 int main(int argc, char** argv) {
   std::vector<int> sides;
-  for (int a = 1; a < argc; ++a) sides.push_back(std::atoi(argv[a]));
+  std::vector<std::pair<std::string, Influence>> ws;
+  const std::pair<std::string, Influence> all[] = {
+      {"constant", Influence::Constant}, {"conical", Influence::Conical}, {"gaussian", Influence::Gaussian}};
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    if (k == "--influence" && a + 1 < argc) {
+      const std::string w = argv[++a];
+      for (const auto& p : all)
+        if (w == "all" || w == p.first) ws.push_back(p);
+      continue;
+    }
+    sides.push_back(std::atoi(argv[a]));
+  }
   if (sides.empty()) sides = {27, 58};
-  std::printf("%10s %8s %9s %11s %11s %11s %13s %13s %11s\n", "particles", "bonds/p", "build_s", "step_ms_min",
-              "step_ms_med", "force_ms", "bond_upd/s", "upd/s(med)", "bytes/part");
-  for (int n : sides) {
+  if (ws.empty()) ws.push_back(all[0]);
+  std::printf("%10s %9s %8s %9s %11s %11s %11s %13s %13s %11s\n", "particles", "influence", "bonds/p", "build_s",
+              "step_ms_min", "step_ms_med", "force_ms", "bond_upd/s", "upd/s(med)", "bytes/part");
+  for (int n : sides)
+  for (const auto& [wname, w] : ws) {
     const double dp = 2e-4;  // the Tobin clot spacing
     auto pts = lattice_points(Shape::box({0, 0, 0}, {n * dp, n * dp, n * dp}), dp);
     Options opt;
     opt.dp = dp;
+    opt.influence = w;
     MaterialParams mp;  // homogeneous clot: Ogden mu 360, beta 7, kappa 1e4
     mp.s1 = 1.5;        // damage active (checked every bond), not triggered
     mp.s2 = 2.0;
@@ -63,7 +80,7 @@ int main(int argc, char** argv) {
     std::sort(tf.begin(), tf.end());
     const double step = ts.front(), med = ts[ts.size() / 2], force = tf.front();
     const double nb = static_cast<double>(m.num_bonds());
-    std::printf("%10zu %8.1f %9.3f %11.3f %11.3f %11.3f %13.3e %13.3e %11.0f\n", m.size(), nb / m.size(),
+    std::printf("%10zu %9s %8.1f %9.3f %11.3f %11.3f %11.3f %13.3e %13.3e %11.0f\n", m.size(), wname.c_str(), nb / m.size(),
                 std::chrono::duration<double>(t1 - t0).count(), 1e3 * step, 1e3 * med, 1e3 * force, nb / step,
                 nb / med, static_cast<double>(m.memory_bytes()) / m.size());
   }

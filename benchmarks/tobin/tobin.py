@@ -164,15 +164,23 @@ SOFT = "{law: ogden, mu: 250, beta: 2, kappa: 2.0e3, rho: 1000, adhesion: 0, col
 X_SPLIT = 4.82e-3
 
 
+# The paper's k_a through its pull-off equivalence (issue 16, docs/pd.md 'Interface strength'): the clots of its
+# ref. [30] held about k_a / 187 in pull-off tests (Kannojiya et al. 2024), so --adhesion-reading strength gives a
+# paper k_a value K as adhesion_strength = K / 187 (our reading), converted by the engine for this lattice.
+PAPER_KA_PER_STRENGTH = 187.0
+
+
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
-                relaxation=None, internal_fluid=None):
+                relaxation=None, internal_fluid=None, reading="ka", influence=None):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
     region = (f"    region: {{type: box, min: [{-3 * dp - 1e-3}, {-R - 4 * dp}, {-R - 4 * dp}], "
               f"max: [{X1}, {R + 4 * dp}, {R + 4 * dp}]}}\n") if region_anchors else ""
     stab = "" if stab_scale is None else f", stabilisation_scale: {stab_scale}"
+    stab += "" if influence is None else f", influence: {influence}"
+    adh = f"adhesion: {ka}" if reading == "ka" else f"adhesion_strength: {ka / PAPER_KA_PER_STRENGTH:.6g}"
     cdamp = "" if contact_damping is None else f", contact_damping: {contact_damping}"
     relax = "" if relaxation is None else f", reaction_relaxation: {relaxation}"
     relax += "" if internal_fluid is None else f", internal_fluid: {internal_fluid}"
@@ -196,7 +204,7 @@ walls:
       of:
         - {{type: cylinder, base: [-1.0e-3, 0, 0], axis: [{L_CLOT + 2e-3}, 0, 0], radius: {R}}}
         - {{type: cylinder, base: [{L_CLOT / 2}, {-R - 1e-3}, {-(R + R_CUT - H_CLOT)}], axis: [0, {D + 2e-3}, 0], radius: {R_CUT}}}
-    material: {{law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, adhesion: {ka}, adhesion_onset: 1.03,
+    material: {{law: ogden, mu: 360, beta: 7, kappa: 1.0e4, rho: 1000, {adh}, adhesion_onset: 1.03,
                adhesion_break: 1.05}}
 """ + (f"""    regions:
       - name: soft_downstream
@@ -320,6 +328,10 @@ def run_one(a, ka, flow):
         tag += f"_cd{a.contact_damping:g}".replace(".", "p")
     if a.internal_fluid is not None:
         tag += f"_if{a.internal_fluid}"
+    if a.adhesion_reading != "ka":
+        tag += "_str"
+    if a.influence is not None:
+        tag += "_" + a.influence
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -332,7 +344,7 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=a.w, internal_fluid=a.internal_fluid)
+                relaxation=a.w, internal_fluid=a.internal_fluid, reading=a.adhesion_reading, influence=a.influence)
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -455,6 +467,11 @@ def plot(rows, prefix):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ka", type=float, nargs="+", default=[60e3], help="adhesive constants k_a [Pa]")
+    ap.add_argument("--adhesion-reading", choices=["ka", "strength"], default="ka",
+                    help="ka: --ka is our k_a; strength: --ka is the paper's k_a, given to the engine as the pull-off "
+                         "strength k_a / 187 (adhesion_strength; docs/pd.md 'Interface strength')")
+    ap.add_argument("--influence", choices=["constant", "conical", "gaussian"], default=None,
+                    help="pd.influence (default: the engine's, constant)")
     ap.add_argument("--flow", nargs="+", default=["ramp"], help="'ramp' (51) or constant flow rates in L/min")
     ap.add_argument("--dp", type=float, default=0.5e-3, help="particle spacing [m] (paper: 0.2e-3)")
     ap.add_argument("--n", type=int, default=16, help="CFD cells per quarter circumference")

@@ -125,7 +125,10 @@ class Sweep:
         self.runner = self.spec.get("runner") or {}
         if not ("config" in self.runner or "command" in self.runner):
             sys.exit("tfsi sweep: runner needs `config` (and `case`) or `command`")
-        self.grid = self.spec.get("grid") or {}
+        # YAML 1.1 (PyYAML) reads 4.0e3 as a string: numbers written so are numbers here
+        num = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+        self.grid = {k: [float(v) if isinstance(v, str) and num.fullmatch(v) else v for v in vals]
+                     for k, vals in (self.spec.get("grid") or {}).items()}
         keys = list(self.grid) or [((self.spec.get("find") or {}).get("key"))]
         self.xkey = self.spec.get("adhesion_key", keys[0])
         self.repo = repo_root()
