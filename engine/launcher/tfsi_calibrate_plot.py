@@ -36,7 +36,7 @@ def plot(path):
                 ax.plot(u, s, style, label=f"{label}: peak {max(s):.4f} k_a")
         ax.set_xlabel("displacement / d_p")
         ax.set_ylabel("traction / k_a")
-        ax.set_title(f"{mode} ({'pull-off' if mode == 'normal' else 'shear'})")
+        ax.set_title('normal (pull-off)' if mode == 'normal' else 'shear (in the wall plane)')
         ax.set_xlim(left=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

@@ -135,7 +135,16 @@ class Sweep:
 
     # ---- one run ----------------------------------------------------------------------------------------
     def run_dir(self, params):
-        return os.path.join(self.out, "runs", slug(params))
+        # A run is found by the hash of its parameters (independent of their order), so the finder reuses a grid
+        # run of the same values and a folder keeps its name.
+        runs = os.path.join(self.out, "runs")
+        name = slug(params)
+        tail = name[name.rindex("_"):]
+        if os.path.isdir(runs):
+            for d in os.listdir(runs):
+                if d.endswith(tail):
+                    return os.path.join(runs, d)
+        return os.path.join(runs, name)
 
     def result(self, params):
         p = os.path.join(self.run_dir(params), "result.json")
@@ -238,7 +247,7 @@ class Sweep:
     # ---- summary ----------------------------------------------------------------------------------------
     def collect(self, pts=None):
         pts = pts if pts is not None else self.points()
-        seen = {slug(p) for p in pts}
+        seen = {os.path.basename(self.run_dir(p)) for p in pts}
         def row(p):
             r = self.result(p)
             if r is None:
@@ -318,7 +327,8 @@ class Sweep:
         used, t0 = [], time.time()
 
         def q_of(x):
-            p = dict(base, **{key: float(f"{x:.6g}")})
+            p = {k: (float(f"{x:.6g}") if k == key else base[k]) for k in self.grid}  # the grid's key order
+            p.setdefault(key, float(f"{x:.6g}"))
             before = self.result(p) is not None
             r = self.run(p)
             used.append((p[key], r, before))

@@ -85,6 +85,11 @@ check("calibrated ka" in p.stdout and "runs (" in p.stdout, "prints the calibrat
 n_before = count()
 run("--find")
 check(count() == n_before, "a repeated finder reuses every finished run")
+# a grid point the finder needs is not run again (the same values in another order are the same run)
+spec2 = spec.replace(".yaml", "_2.yaml")
+open(spec2, "w").write(open(spec).read().replace("ka: [2000.0, 8000.0, 30000.0]", "ka: [1000.0, 100000.0]"))
+p = subprocess.run(["/usr/bin/python3", sweep, spec2, "--dry-run"], capture_output=True, text=True)
+check(p.stdout.count("finished") == 2 and "to run" in p.stdout, "finder runs count as grid runs of the same values")
 
 p = run("--slurm")
 sb = open(os.path.join(work, "out", "sweep.sbatch")).read()
