@@ -19,8 +19,9 @@ A sweep spec (YAML; paths relative to the spec file):
   #             --out {run_dir} --json {result}"
   #                             #     entry is used) with t_detach [s], q_detach [L/min], dg_final; grid keys
   #                             #     are the placeholders; {run_dir}, {result}, {repo}, {spec_dir} are given
-  grid:                         # the Cartesian product of these lists
+  grid:                         # the Cartesian product of these lists; a key "a,b" varies a and b together
     bodies[0].material.adhesion: [4.0e3, 6.0e3, 8.0e3]
+    # "dp,n": [[0.8e-3, 8], [0.5e-3, 14]]
   adhesion_key: bodies[0].material.adhesion   # x axis of the plot (default: the first grid key)
   find:                         # detachment-flow finder (--find): bisects `key` until the run detaches at
     key: bodies[0].material.adhesion  #     `target` L/min within `tol`, the other grid keys at their first value
@@ -126,7 +127,7 @@ class Sweep:
         if not ("config" in self.runner or "command" in self.runner):
             sys.exit("tfsi sweep: runner needs `config` (and `case`) or `command`")
         # YAML 1.1 (PyYAML) reads 4.0e3 as a string: numbers written so are numbers here
-        num = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+        num = self.num = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
         self.grid = {k: [float(v) if isinstance(v, str) and num.fullmatch(v) else v for v in vals]
                      for k, vals in (self.spec.get("grid") or {}).items()}
         keys = list(self.grid) or [((self.spec.get("find") or {}).get("key"))]
@@ -229,8 +230,21 @@ class Sweep:
 
     # ---- grid -------------------------------------------------------------------------------------------
     def points(self):
+        # A key "a,b,c" varies its parameters together: its values are [a, b, c] lists (e.g. matched resolutions)
         keys = list(self.grid)
-        return [dict(zip(keys, vals)) for vals in itertools.product(*(self.grid[k] for k in keys))]
+        out = []
+        for vals in itertools.product(*(self.grid[k] for k in keys)):
+            p = {}
+            for k, v in zip(keys, vals):
+                if "," in k:
+                    names = [n.strip() for n in k.split(",")]
+                    if not isinstance(v, (list, tuple)) or len(v) != len(names):
+                        sys.exit(f"tfsi sweep: grid key '{k}' needs lists of {len(names)} values, got {v!r}")
+                    p.update(zip(names, (float(x) if isinstance(x, str) and self.num.fullmatch(x) else x for x in v)))
+                else:
+                    p[k] = v
+            out.append(p)
+        return out
 
     def run_many(self, pts):
         todo = [p for p in pts if self.result(p) is None]
@@ -323,11 +337,12 @@ class Sweep:
                 sys.exit(f"tfsi sweep: find needs {k}")
         key, lo, hi, target = fd["key"], float(fd["lo"]), float(fd["hi"]), float(fd["target"])
         tol, max_runs, logb = float(fd.get("tol", 0.2)), int(fd.get("max_runs", 10)), bool(fd.get("log", True))
-        base = {k: v[0] for k, v in self.grid.items() if k != key}
+        first = self.points()[0] if self.grid else {}
+        base = {k: v for k, v in first.items() if k != key}
         used, t0 = [], time.time()
 
         def q_of(x):
-            p = {k: (float(f"{x:.6g}") if k == key else base[k]) for k in self.grid}  # the grid's key order
+            p = {k: (float(f"{x:.6g}") if k == key else base[k]) for k in first}  # the grid's key order
             p.setdefault(key, float(f"{x:.6g}"))
             before = self.result(p) is not None
             r = self.run(p)

@@ -91,6 +91,13 @@ open(spec2, "w").write(open(spec).read().replace("ka: [2000.0, 8000.0, 30000.0]"
 p = subprocess.run(["/usr/bin/python3", sweep, spec2, "--dry-run"], capture_output=True, text=True)
 check(p.stdout.count("finished") == 2 and "to run" in p.stdout, "finder runs count as grid runs of the same values")
 
+# matched parameters: "ka,dp" varies both together (2 runs, not 4)
+spec3 = spec.replace(".yaml", "_3.yaml")
+open(spec3, "w").write(open(spec).read().replace("  ka: [2000.0, 8000.0, 30000.0]\n  dp: [0.0, 0.004]\n",
+                                                 "  \"ka,dp\": [[2000.0, 0.0], [8000.0, 0.004]]\n"))
+p = subprocess.run(["/usr/bin/python3", sweep, spec3, "--dry-run"], capture_output=True, text=True)
+check(len(p.stdout.splitlines()) == 2 and p.stdout.count("finished") == 2, "a key 'ka,dp' varies both together")
+
 p = run("--slurm")
 sb = open(os.path.join(work, "out", "sweep.sbatch")).read()
 check("--array=0-5" in sb and "--only" in sb, "the Slurm script is a job array over the 6 runs")
