@@ -354,12 +354,30 @@ class Sweep:
                   (" (finished before)" if before else f" ({r['wall_s']:.1f} s)"), flush=True)
             return p[key], q
 
+        # Finished runs of this folder with the same other parameters (grid rows, an earlier search) narrow the
+        # bracket before anything runs: the tightest known lo with Q_det < target and hi with Q_det >= target.
+        known = []
+        runs = os.path.join(self.out, "runs")
+        for d in sorted(os.listdir(runs)) if os.path.isdir(runs) else []:
+            f = os.path.join(runs, d, "result.json")
+            if not os.path.exists(f):
+                continue
+            r = json.load(open(f))
+            pr = r.get("params", {})
+            if key in pr and all(pr.get(k) == v for k, v in base.items()) and set(pr) == set(base) | {key}:
+                known.append((float(pr[key]), r["q_detach"] if r.get("detached") else math.inf))
+        below = [c for c in known if c[1] < target and lo <= c[0] <= hi]
+        above = [c for c in known if c[1] >= target and lo <= c[0] <= hi]
         # Q_det rises with the adhesion: bracket target between lo and hi, then bisect.
-        (xl, ql), (xh, qh) = q_of(lo), q_of(hi)
+        (xl, ql) = max(below) if below else q_of(lo)
+        (xh, qh) = min(above) if above else q_of(hi)
+        for x, q in known:  # reported as runs the search used
+            if (x, q) in ((xl, ql), (xh, qh)) and all(u[0] != x for u in used):
+                used.append((x, dict(q_detach=q, detached=math.isfinite(q), wall_s=0.0), True))
         if not (ql <= target <= qh):
             print(f"tfsi sweep: target {target} L/min not bracketed: Q_det({lo:g}) = {ql:.4g}, Q_det({hi:g}) = {qh:.4g}")
             return None
-        best = min(((xl, ql), (xh, qh)), key=lambda c: abs(c[1] - target))
+        best = min([(xl, ql), (xh, qh)] + known, key=lambda c: abs(c[1] - target))
         while abs(best[1] - target) > tol and len(used) < max_runs:
             xm = math.sqrt(xl * xh) if logb else 0.5 * (xl + xh)
             xm, qm = q_of(xm)

@@ -87,9 +87,12 @@ run("--find")
 check(count() == n_before, "a repeated finder reuses every finished run")
 # a grid point the finder needs is not run again (the same values in another order are the same run)
 spec2 = spec.replace(".yaml", "_2.yaml")
-open(spec2, "w").write(open(spec).read().replace("ka: [2000.0, 8000.0, 30000.0]", "ka: [1000.0, 100000.0]"))
+ran = [r["value"] for r in fd["runs"] if not r["reused"]]
+check(len(ran) >= 1 and any(r["reused"] for r in fd["runs"]), f"the finder started from the grid's bracket, ran {ran}")
+open(spec2, "w").write(open(spec).read().replace("ka: [2000.0, 8000.0, 30000.0]", f"ka: {ran + [77.0]}"))
 p = subprocess.run(["/usr/bin/python3", sweep, spec2, "--dry-run"], capture_output=True, text=True)
-check(p.stdout.count("finished") == 2 and "to run" in p.stdout, "finder runs count as grid runs of the same values")
+check(p.stdout.count("finished") == len(ran) and p.stdout.count("to run") == 2 + len(ran),
+      "finder runs count as grid runs of the same values")
 
 # matched parameters: "ka,dp" varies both together (2 runs, not 4)
 spec3 = spec.replace(".yaml", "_3.yaml")
