@@ -149,7 +149,7 @@ PullOffResult pull_off_test(const PullOffSpec& sp) {
     r.separated = std::all_of(af.begin(), af.end(), [](double q) { return q == 0.0; });
     // Done when every adhesive bond is broken, or once past the peak the traction has fallen below
     // sp.tail of it (the rest of the work of separation is then at most about that fraction).
-    if (r.separated || u >= travel || (u > r.u_peak && s < sp.tail * r.peak && r.peak > 0.0)) break;
+    if (r.separated || u >= travel || (sp.tail > 0.0 && u > r.u_peak && s < sp.tail * r.peak && r.peak > 0.0)) break;
   }
   return r;
 }
