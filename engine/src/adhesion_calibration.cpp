@@ -98,94 +98,117 @@ void print_adhesion_in_force(const config::RunConfig& cfg, std::FILE* out) {
                       "converted with\n");
 }
 
-int calibrate_adhesion(const std::vector<std::string>& args) {
-  const char* usage =
-      "usage: tfsi-engine calibrate adhesion CONFIG.yaml [--out DIR] [--patch N] [--height N] [--plot SCRIPT]\n"
-      "  the virtual pull-off test of every adhesive material of CONFIG (PD only): a patch of N x N particles\n"
-      "  (default 4 horizons) and --height layers (default 2 horizons) pulled off a flat wall of anchors normal to\n"
-      "  it, then a fresh patch sheared; strengths per unit k_a, force-displacement curves in DIR (default\n"
-      "  ./tfsi-calibrate-<run name>) as adhesion_<material>.csv; --plot: /usr/bin/python3 SCRIPT DIR afterwards\n";
-  if (args.size() < 2 || args[0] != "adhesion" || args[1].rfind("--", 0) == 0) {
-    std::fputs(usage, stderr);
-    return 2;
-  }
-  std::string out, plot;
+namespace {
+
+const char* const kCalibrateUsage =
+    "usage: tfsi-engine calibrate adhesion CONFIG.yaml [--out DIR] [--patch N] [--height N] [--plot SCRIPT]\n"
+    "  the virtual pull-off test of every adhesive material of CONFIG (PD only): a patch of N x N particles\n"
+    "  (default 4 horizons) and --height layers (default 2 horizons) pulled off a flat wall of anchors normal to\n"
+    "  it, then a fresh patch sheared; strengths per unit k_a, force-displacement curves in DIR (default\n"
+    "  ./tfsi-calibrate-<run name>) as adhesion_<material>.csv; --plot: /usr/bin/python3 SCRIPT DIR afterwards\n";
+
+struct CalibrateArgs {
+  std::string config, out, plot;
   int patch = 0, height = 0;
-  for (std::size_t i = 2; i < args.size(); ++i) {
+};
+
+// false (after printing the usage) when the arguments are not `adhesion CONFIG [options]`.
+bool parse_calibrate_args(const std::vector<std::string>& args, CalibrateArgs& a) {
+  if (args.size() < 2 || args[0] != "adhesion" || args[1].rfind("--", 0) == 0) {
+    std::fputs(kCalibrateUsage, stderr);
+    return false;
+  }
+  a.config = args[1];
+  for (std::size_t i = 2; i < args.size(); i += 2) {
     const std::string& k = args[i];
     if (i + 1 >= args.size()) {
-      std::fprintf(stderr, "tfsi calibrate: %s needs a value\n%s", k.c_str(), usage);
-      return 2;
+      std::fprintf(stderr, "tfsi calibrate: %s needs a value\n%s", k.c_str(), kCalibrateUsage);
+      return false;
     }
-    const std::string& v = args[++i];
-    if (k == "--out") out = v;
-    else if (k == "--plot") plot = v;
-    else if (k == "--patch") patch = std::atoi(v.c_str());
-    else if (k == "--height") height = std::atoi(v.c_str());
+    const std::string& v = args[i + 1];
+    if (k == "--out") a.out = v;
+    else if (k == "--plot") a.plot = v;
+    else if (k == "--patch") a.patch = std::atoi(v.c_str());
+    else if (k == "--height") a.height = std::atoi(v.c_str());
     else {
-      std::fprintf(stderr, "tfsi calibrate: unknown option %s\n%s", k.c_str(), usage);
-      return 2;
+      std::fprintf(stderr, "tfsi calibrate: unknown option %s\n%s", k.c_str(), kCalibrateUsage);
+      return false;
     }
   }
+  return true;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One material, one direction: the flat-wall lattice curve and the deformable patch, as table rows and CSV lines.
+void test_direction(const AdhesionInForce& a, const pd::Options& opt, const CalibrateArgs& ca, int dir, std::ofstream& f) {
+  const pd::Vec3 d = dir == 0 ? pd::Vec3{0.0, 0.0, 1.0} : pd::Vec3{1.0, 0.0, 0.0};
+  const char* name = dir == 0 ? "normal" : "shear";
+  const double dp = opt.dp;
+  auto t0 = std::chrono::steady_clock::now();
+  const pd::WallCurve c = pd::flat_wall_curve(opt.horizon_factor, opt.influence, a.material->adhesion_onset,
+                                              a.material->adhesion_break, a.anchor_depth, d);
+  const double tl = seconds_since(t0);
+  const std::size_t stride = std::max<std::size_t>(1, c.u.size() / 1500);
+  for (std::size_t k = 0; k < c.u.size(); k += stride)
+    f << "lattice_" << name << "," << c.u[k] * dp << "," << c.stress[k] * a.ka << "," << c.u[k] << "," << c.stress[k]
+      << "\n";
+  std::printf("| %s | %s, flat wall (uniform, rigid) | %.6g | %.5g | %.5f | %.4f | %.5g | %.5f | %.2f |\n",
+              a.where.c_str(), name, a.ka, c.peak * a.ka, c.peak, c.u_peak, c.work * a.ka * dp, c.work, tl);
+  pd::PullOffSpec sp;
+  sp.options = opt;
+  sp.material = pd_material(*a.material);
+  sp.patch = ca.patch;
+  sp.height = ca.height;
+  sp.anchor_depth = a.anchor_depth;
+  sp.direction = d;
+  sp.tail = 0.005;  // the curve's tail below 0.5 % of the peak is left out
+  t0 = std::chrono::steady_clock::now();
+  const pd::PullOffResult r = pd::pull_off_test(sp);
+  const double tp = seconds_since(t0);
+  for (std::size_t k = 0; k < r.u.size(); ++k)
+    f << "patch_" << name << "," << r.u[k] << "," << r.stress[k] << "," << r.u[k] / dp << "," << r.stress[k] / r.ka
+      << "\n";
+  std::printf("| %s | %s, deformable patch %zu particles%s | %.6g | %.5g | %.5f | %.4f | %.5g | %.5f | %.2f |\n",
+              a.where.c_str(), name, r.particles, r.separated ? "" : ", tail < 0.5 % cut", r.ka, r.peak,
+              r.peak / r.ka, r.u_peak / dp, r.work, r.work / (r.ka * dp), tp);
+}
+
+}  // namespace
+
+int calibrate_adhesion(const std::vector<std::string>& args) {
+  CalibrateArgs ca;
+  if (!parse_calibrate_args(args, ca)) return 2;
   config::RunConfig cfg;
   try {
-    cfg = config::load_run_config(args[1]);
+    cfg = config::load_run_config(ca.config);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
   const std::vector<AdhesionInForce> all = adhesion_in_force(cfg);
   if (all.empty()) {
-    std::fprintf(stderr, "tfsi calibrate: %s has no adhesive material (adhesion or adhesion_strength)\n", args[1].c_str());
+    std::fprintf(stderr, "tfsi calibrate: %s has no adhesive material (adhesion or adhesion_strength)\n",
+                 ca.config.c_str());
     return 2;
   }
-  if (out.empty()) out = "tfsi-calibrate-" + cfg.run.name;
-  fs::create_directories(out);
+  if (ca.out.empty()) ca.out = "tfsi-calibrate-" + cfg.run.name;
+  fs::create_directories(ca.out);
   const pd::Options opt = pd_options(cfg);
-  const double dp = opt.dp;
   std::printf("virtual pull-off test of %s: d_p = %g m, horizon %g d_p, influence %s, anchors to %g d_p\n",
-              args[1].c_str(), dp, opt.horizon_factor, config::to_string(cfg.pd.influence).c_str(),
+              ca.config.c_str(), opt.dp, opt.horizon_factor, config::to_string(cfg.pd.influence).c_str(),
               all[0].anchor_depth);
   std::printf("| material | test | k_a (Pa) | peak (Pa) | peak / k_a | u at peak / d_p | work (J/m^2) | "
               "work / (k_a d_p) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<Named> named = adhesive_materials(cfg);
   for (std::size_t q = 0; q < all.size(); ++q) {
-    const AdhesionInForce& a = all[q];
-    const std::string csv = (fs::path(out) / ("adhesion_" + named[q].stem + ".csv")).string();
+    const std::string csv = (fs::path(ca.out) / ("adhesion_" + named[q].stem + ".csv")).string();
     std::ofstream f(csv);
-    f << "# virtual pull-off test of " << a.where << " (" << args[1] << "); k_a = " << a.ka << " Pa, d_p = " << dp
-      << " m\ntest,u_m,stress_Pa,u_over_dp,stress_over_ka\n";
-    for (int dir = 0; dir < 2; ++dir) {
-      const pd::Vec3 d = dir == 0 ? pd::Vec3{0.0, 0.0, 1.0} : pd::Vec3{1.0, 0.0, 0.0};
-      const char* name = dir == 0 ? "normal" : "shear";
-      auto t0 = std::chrono::steady_clock::now();
-      const pd::WallCurve c = pd::flat_wall_curve(opt.horizon_factor, opt.influence, a.material->adhesion_onset,
-                                                  a.material->adhesion_break, a.anchor_depth, d);
-      const double tl = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const std::size_t stride = std::max<std::size_t>(1, c.u.size() / 1500);
-      for (std::size_t k = 0; k < c.u.size(); k += stride)
-        f << "lattice_" << name << "," << c.u[k] * dp << "," << c.stress[k] * a.ka << "," << c.u[k] << ","
-          << c.stress[k] << "\n";
-      std::printf("| %s | %s, flat wall (uniform, rigid) | %.6g | %.5g | %.5f | %.4f | %.5g | %.5f | %.2f |\n",
-                  a.where.c_str(), name, a.ka, c.peak * a.ka, c.peak, c.u_peak, c.work * a.ka * dp, c.work, tl);
-      pd::PullOffSpec sp;
-      sp.options = opt;
-      sp.material = pd_material(*a.material);
-      sp.patch = patch;
-      sp.height = height;
-      sp.anchor_depth = a.anchor_depth;
-      sp.direction = d;
-      sp.tail = 0.005;  // the curve's tail below 0.5 % of the peak is left out
-      t0 = std::chrono::steady_clock::now();
-      const pd::PullOffResult r = pd::pull_off_test(sp);
-      const double tp = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      for (std::size_t k = 0; k < r.u.size(); ++k)
-        f << "patch_" << name << "," << r.u[k] << "," << r.stress[k] << "," << r.u[k] / dp << "," << r.stress[k] / r.ka
-          << "\n";
-      std::printf("| %s | %s, deformable patch %zu particles%s | %.6g | %.5g | %.5f | %.4f | %.5g | %.5f | %.2f |\n",
-                  a.where.c_str(), name, r.particles, r.separated ? "" : ", tail < 0.5 % cut", r.ka, r.peak,
-                  r.peak / r.ka, r.u_peak / dp, r.work, r.work / (r.ka * dp), tp);
-    }
+    f << "# virtual pull-off test of " << all[q].where << " (" << ca.config << "); k_a = " << all[q].ka
+      << " Pa, d_p = " << opt.dp << " m\ntest,u_m,stress_Pa,u_over_dp,stress_over_ka\n";
+    for (int dir = 0; dir < 2; ++dir) test_direction(all[q], opt, ca, dir, f);
     std::printf("curves: %s\n", csv.c_str());
   }
   std::printf("work: for the flat wall the work of separation (the energy that breaks every adhesive bond of a unit "
@@ -195,14 +218,11 @@ int calibrate_adhesion(const std::vector<std::string>& args) {
               "hold about k_a / 187 in its own model: docs/pd.md, 'Interface strength')\n",
               1.0 / all[0].per_ka_normal);
   std::fflush(stdout);
-  if (!plot.empty()) {
-    const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + out + "'";
-    if (std::system(cmd.c_str()) != 0) {
-      std::fprintf(stderr, "tfsi calibrate: the plot script failed (%s)\n", cmd.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  if (ca.plot.empty()) return 0;
+  const std::string cmd = "/usr/bin/python3 '" + ca.plot + "' '" + ca.out + "'";
+  if (std::system(cmd.c_str()) == 0) return 0;
+  std::fprintf(stderr, "tfsi calibrate: the plot script failed (%s)\n", cmd.c_str());
+  return 1;
 }
 
 }  // namespace tfsi::engine
