@@ -34,6 +34,8 @@ add_test(NAME integration.restart.bitwise
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/restart restart --solid-force reaction)
 add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/guards guards)
 add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/bad badconfig)
+add_test(NAME integration.sweep.skeleton
+         COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_skeleton.py ${tfsi} ${work}/sweep)
 get_property(itests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${itests} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 
