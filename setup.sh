@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One idempotent set-up step for a fresh Debian 12 machine:
-#   1. Debian packages (OpenFOAM v1912, Open MPI, Eigen, parallel HDF5, yaml-cpp, Catch2, Python plotting);
+#   1. Debian packages (OpenFOAM v1912, Open MPI, Eigen, parallel HDF5, yaml-cpp, Catch2, Python plotting, SciPy);
 #   2. the OpenFOAM v1912 headers the adapter compiles against (from `apt-get source openfoam`);
 #   3. the CMake build (engine, pd, interp, tests, the OpenFOAM adapter and the app-world libPstream).
 # Re-running it when everything is in place takes seconds.
@@ -35,7 +35,7 @@ sudo_if_needed() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 packages=(
   openfoam openfoam-examples libopenmpi-dev openmpi-bin libeigen3-dev libhdf5-openmpi-dev hdf5-tools libyaml-cpp-dev catch2
   cmake g++ make pkg-config dpkg-dev bzip2 xz-utils gmsh
-  python3-h5py python3-matplotlib python3-numpy python3-yaml
+  python3-h5py python3-matplotlib python3-numpy python3-yaml python3-scipy
 )
 missing=()
 for p in "${packages[@]}"; do
