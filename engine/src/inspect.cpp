@@ -1,5 +1,6 @@
 #include "inspect.hpp"
 
+#include "adhesion_calibration.hpp"
 #include "scene_check.hpp"
 
 #include "estimate.hpp"
@@ -176,6 +177,7 @@ int check_command(const InspectArgs& a) {
                          : "no spacing fits: the fixed part alone exceeds it");
     return 2;
   }
+  print_adhesion_in_force(cfg, stdout);  // k_a and the interface strength in force
   // Within the limit: build the scene once to report each body (tfsi check's body report, scene_check.hpp).
   std::fputs(format_scene_check(check_scene(cfg)).c_str(), stdout);
   return 0;

@@ -1,6 +1,7 @@
 // tfsi-engine: the PD + pMesh engine, the second program of the MPMD job
 //   mpirun -np N pimpleFoam -parallel : -np M tfsi-engine run run.yaml
 // (normally launched through bin/tfsi, which also validates the config before starting any MPI job).
+#include "adhesion_calibration.hpp"
 #include "coupled_run.hpp"
 #include "inspect.hpp"
 #include "tfsi/config/run_config.hpp"
@@ -26,6 +27,8 @@ const char* const usage =
     "       tfsi-engine info CONFIG.yaml [-m M] [--run-dir DIR]\n"
     "                                       what the scene will compute, estimated without building it\n"
     "       tfsi-engine paths CONFIG.yaml [--run-dir DIR]   name=<run name>, output_dir=<output folder>\n"
+    "       tfsi-engine calibrate adhesion CONFIG.yaml [--out DIR] ...\n"
+    "                                       virtual pull-off test of the adhesive materials (PD only)\n"
     "       tfsi-engine schema              print the config reference (docs/config.md)\n"
     "       tfsi-engine --version | --help\n";
 
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
            : cmd == "info" ? tfsi::engine::info_command(a)
                            : tfsi::engine::paths_command(a);
   }
+  if (cmd == "calibrate") return tfsi::engine::calibrate_adhesion(std::vector<std::string>(argv + 2, argv + argc));
   const bool restart = argc > 2 && std::string(argv[argc - 1]) == "--restart";
   const int nargs = argc - (restart ? 1 : 0);
   if (cmd == "run" && nargs == 3) return run(argv[2], restart);

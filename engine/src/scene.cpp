@@ -100,16 +100,8 @@ std::vector<double> Scene::anchors_of(const config::WallSpec& w, const FluidBoun
 }
 
 void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary& boundary) {
-  pd::Options opt;
-  opt.dp = cfg_.particles.spacing;
-  opt.horizon_factor = cfg_.particles.horizon_ratio;
-  opt.damping = cfg_.pd.damping;
-  opt.courant = cfg_.pd.courant;
-  opt.collision_radius_factor = cfg_.pd.collision_radius;
-  opt.contact_damping = cfg_.pd.contact_damping;
-  opt.stability = cfg_.pd.stability;
-  opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
-  pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
+  pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, pd_options(cfg_),
+                                                   pd_material(cfg_.bodies[def_body_[0]].material));
   assign_materials();
   anchors_ = make_anchors(x_def, boundary);
   if (!anchors_.empty()) pd_->local().add_anchors(anchors_, std::pow(cfg_.particles.spacing, 3));

@@ -9,13 +9,26 @@
 #include "tfsi/pd/cell_list.hpp"
 #include "tfsi/pd/laws.hpp"
 #include "tfsi/pd/mat3.hpp"
+#include "tfsi/pd/pull_off.hpp"
 
 namespace tfsi::pd {
+
+double influence_weight(Influence w, double len, double delta) {
+  switch (w) {
+    case Influence::Constant: return 1.0;
+    case Influence::InverseLength: return delta / len;
+    case Influence::Conical: return 1.0 - len / delta;
+    case Influence::Gaussian: {
+      const double q = 2.0 * len / delta;  // standard deviation delta / 2 (Peridigm's "Gaussian")
+      return std::exp(-q * q);
+    }
+  }
+  return 1.0;
+}
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-double influence(Influence w, double len, double delta) { return w == Influence::Constant ? 1.0 : delta / len; }
 
 // Smallest eigenvalue of K_P = sum_N w mu (xi x xi) V_N (9) with the current bond factors.
 double shape_tensor_min_eigenvalue(std::size_t i, const std::size_t* off, const std::int32_t* nbr, const double* wv,
@@ -134,6 +147,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   v_.assign(3 * n_, 0.0);
   a_.assign(3 * n_, 0.0);
   f_.assign(3 * n_, 0.0);
+  fw_.assign(3 * n_, 0.0);
   b_.assign(3 * n_, 0.0);
   law_.assign(n_, material.law);
   mu_c_.assign(n_, material.mu);
@@ -142,7 +156,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
   rho_.assign(n_, material.rho);
   s1_.assign(n_, material.s1);
   s2_.assign(n_, material.s2);
-  ka_.assign(n_, material.ka);
+  ka_.assign(n_, resolve_ka(material));
   kb_.assign(n_, material.kb);
   s1a_.assign(n_, material.s1a);
   s2a_.assign(n_, material.s2a);
@@ -176,7 +190,7 @@ Model::Model(std::vector<double> x_ref, const Options& opt, const MaterialParams
       for (int c = -r; c <= r; ++c) {
         const double l2 = (a * a + b * b + c * c) * opt_.dp * opt_.dp;
         if (l2 == 0.0 || l2 >= delta_ * delta_ * (1.0 - 1e-10)) continue;
-        kf += influence(opt_.influence, std::sqrt(l2), delta_) * std::pow(opt_.dp, 3) * a * a * opt_.dp * opt_.dp;
+        kf += influence_weight(opt_.influence, std::sqrt(l2), delta_) * std::pow(opt_.dp, 3) * a * a * opt_.dp * opt_.dp;
       }
   kfull_ = kf;
 }
@@ -203,6 +217,7 @@ void Model::build_families() {
   }
   const std::size_t nb = nbr_.size();
   wv_.resize(nb);
+  w_.assign(opt_.influence == Influence::Constant ? 0 : nb, 0.0);  // w per bond (empty for w = 1)
   ilen_.resize(nb);
   mu_.assign(nb, 1.0);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -212,7 +227,8 @@ void Model::build_families() {
       const double e0 = x_[3 * j] - x_[3 * i], e1 = x_[3 * j + 1] - x_[3 * i + 1], e2 = x_[3 * j + 2] - x_[3 * i + 2];
       const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
       ilen_[b] = 1.0 / len;
-      wv_[b] = influence(opt_.influence, len, delta_) * vol_[j];  // w_PN V_N
+      wv_[b] = influence_weight(opt_.influence, len, delta_) * vol_[j];  // w_PN V_N
+      if (!w_.empty()) w_[b] = influence_weight(opt_.influence, len, delta_);
       sv += vol_[j];
     }
     sumv_[i] = sv;
@@ -264,12 +280,23 @@ void Model::set_material(std::size_t i, const MaterialParams& m) {
   rho_[i] = m.rho;
   s1_[i] = m.s1;
   s2_[i] = m.s2;
-  ka_[i] = m.ka;
+  ka_[i] = resolve_ka(m);
   kb_[i] = m.kb;
   s1a_[i] = m.s1a;
   s2a_[i] = m.s2a;
   forces_stale_ = true;
 }
+double Model::resolve_ka(const MaterialParams& m) {
+  if (!(m.sa > 0.0)) return m.ka;
+  // k_a such that a flat wall on this lattice (anchors to the horizon's depth, this influence function) holds a
+  // uniform normal pull of m.sa: (46)-(49) are linear in k_a up to the bond factors, which do not depend on it.
+  for (const auto& c : strength_cache_)
+    if (c[0] == m.s1a && c[1] == m.s2a) return m.sa / c[2];
+  const double per_ka = flat_wall_normal_strength(opt_.horizon_factor, opt_.influence, m.s1a, m.s2a);
+  strength_cache_.push_back({m.s1a, m.s2a, per_ka});
+  return m.sa / per_ka;
+}
+
 void Model::set_material(const MaterialParams& m) {
   for (std::size_t i = 0; i < n_; ++i) set_material(i, m);
 }
@@ -349,7 +376,7 @@ void Model::add_anchors(const std::vector<double>& xa, double volume) {
       const double e0 = xa_[3 * j] - x_[3 * i], e1 = xa_[3 * j + 1] - x_[3 * i + 1], e2 = xa_[3 * j + 2] - x_[3 * i + 2];
       const double len = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
       a_ilen_[b] = 1.0 / len;
-      a_wv_[b] = influence(opt_.influence, len, delta_) * va_[j];
+      a_wv_[b] = influence_weight(opt_.influence, len, delta_) * va_[j];  // w(xi^a) V^a of (46)
       sumva_[i] += va_[j];
     }
   }
@@ -390,9 +417,9 @@ void Model::set_body_force(const double* b) {
 
 void Model::compute_forces() {
   // 1. Bond stretch, irreversible damage (14)-(15), deformation sums of (10).
-  const double wdelta = opt_.influence == Influence::InverseLength ? delta_ : 0.0;
+  const double* const w = w_.empty() ? nullptr : w_.data();  // influence per bond, nullptr for w = 1
   kernels::stretch_damage_deformation(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                      y_.data(), s1_.data(), s2_.data(), vol_.data(), wdelta, F_.data(), Nl_.data(),
+                                      y_.data(), s1_.data(), s2_.data(), vol_.data(), w, F_.data(), Nl_.data(),
                                       kdirty_.data());
   // 2. Per particle: K^-1 where damage changed it (9), F (10), P from the law, (17)-(18), A = P K^-1.
   const double cstab =
@@ -423,14 +450,15 @@ void Model::compute_forces() {
   // 3. Pairwise forces (6), (8), (11)-(13).
   if (opt_.stabilisation_form == StabilisationForm::Consistent)
     kernels::correspondence_forces<true>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(), x_.data(),
-                                         y_.data(), vol_.data(), wdelta, Gb, motion_.data(), f_.data());
+                                         y_.data(), vol_.data(), w, Gb, motion_.data(), f_.data());
   else
     kernels::correspondence_forces<false>(n_, off_.data(), nbr_.data(), wv_.data(), ilen_.data(), mu_.data(),
-                                          x_.data(), y_.data(), vol_.data(), wdelta, Gb, motion_.data(),
+                                          x_.data(), y_.data(), vol_.data(), w, Gb, motion_.data(),
                                           f_.data());
   // 4. Adhesion (46)-(49) with irreversible bilinear damage, surface damage (52). A particle with
   //    k_a = 0 holds no adhesive bonds (it collides with the anchors instead).
   const double c18 = 18.0 / (kPi * delta_ * delta_ * delta_ * delta_);
+  std::fill(fw_.begin(), fw_.end(), 0.0);
   for (std::size_t i = 0; i < n_; ++i) {
     if (a_off_[i + 1] == a_off_[i] || !(ka_[i] > 0.0)) {
       dg_[i] = 0.0;
@@ -453,6 +481,7 @@ void Model::compute_forces() {
     }
     // (52): broken anchoring bonds over all bonds (adhesive and internal) of P, by volume.
     dg_[i] = broken / (sumva_[i] + sumv_[i]);
+    for (int k = 0; k < 3; ++k) fw_[3 * i + k] = fa[k];  // also on prescribed particles (the grip's reaction)
     if (motion_[i] < 0)
       for (int k = 0; k < 3; ++k) f_[3 * i + k] += fa[k];
   }
@@ -484,7 +513,10 @@ void Model::compute_forces() {
           fn = std::max(0.0, fn - 2.0 * opt_.contact_damping * std::sqrt(k * rho_[i]) * vn);
         }
         const double c = fn / r;
-        for (int k = 0; k < 3; ++k) f_[3 * i + k] += c * e[k];
+        for (int k = 0; k < 3; ++k) {
+          f_[3 * i + k] += c * e[k];
+          fw_[3 * i + k] += c * e[k];
+        }
       });
     }
   }
@@ -585,19 +617,25 @@ double Model::courant_dt(const std::uint8_t* only) const {
 
 double Model::stable_dt(const std::uint8_t* only) const { return std::min(elastic_dt(only), courant_dt(only)); }
 
-int Model::advance(double dt, const double* b) {
+int Model::advance(double dt, const double* b) { return advance(dt, b, SubcycleHooks{}); }
+
+int Model::advance(double dt, const double* b, const SubcycleHooks& hooks) {
   if (!(dt > 0.0)) throw std::invalid_argument("pd::Model::advance: dt must be > 0");
+  auto global = [&](double v) { return hooks.global_min ? hooks.global_min(v) : v; };
   if (b) set_body_force(b);
   ensure_forces();  // F at the current positions for the elastic limit
-  const double dt_el = elastic_dt();     // once per call; the Courant limit is checked every sub-step
+  const double dt_el = global(elastic_dt(hooks.only));  // once per call; the Courant limit every sub-step
   double done = 0.0;
   int nsub = 0;
   while (done < dt * (1.0 - 1e-12)) {
     // Equal sub-steps over what is left, none above the current limit.
     const double left = dt - done;
-    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, courant_dt()) - 1e-9));
+    const int m = static_cast<int>(std::ceil(left / std::min(dt_el, global(courant_dt(hooks.only))) - 1e-9));
     const double h = left / std::max(1, m);
-    step(h);
+    if (hooks.step)
+      hooks.step(h);
+    else
+      step(h);
     done += h;
     ++nsub;
   }
@@ -732,10 +770,10 @@ double Model::stabilisation_energy() const {
 
 std::size_t Model::memory_bytes() const {
   auto vb = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
-  std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
+  std::size_t s = vb(x_) + vb(y_) + vb(v_) + vb(a_) + vb(f_) + vb(fw_) + vb(b_) + vb(vol_) + vb(law_) + vb(mu_c_) + vb(beta_) +
                   vb(kappa_) + vb(rho_) + vb(s1_) + vb(s2_) + vb(ka_) + vb(kb_) + vb(s1a_) + vb(s2a_) + vb(motion_);
   s += vb(Kinv_) + vb(kmin_) + vb(Kl_) + vb(Nl_) + vb(F_) + vb(P_) + vb(G_) + vb(d_) + vb(dg_) + vb(sumv_) + vb(kdirty_) + vb(kbad_);
-  s += vb(off_) + vb(nbr_) + vb(wv_) + vb(ilen_) + vb(mu_);
+  s += vb(off_) + vb(nbr_) + vb(wv_) + vb(w_) + vb(ilen_) + vb(mu_);
   s += vb(xa_) + vb(va_) + vb(a_off_) + vb(a_nbr_) + vb(a_wv_) + vb(a_ilen_) + vb(a_mu_) + vb(sumva_) +
        vb(anchor_cells_.start) + vb(anchor_cells_.idx);
   return s;

@@ -6,6 +6,7 @@
 //
 // Arrays are flat and interleaved: positions x0 y0 z0 x1 ..., tensors row-major 9 per particle.
 // Units are whatever the caller uses consistently (SI in the project).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -17,10 +18,17 @@
 
 namespace tfsi::pd {
 
+// Influence function w(|xi|) of the bond weights: one w multiplies every bond term, in the shape tensor (9),
+// the deformation gradient (10), the force state (8), the stabilisation (11)-(13) and the adhesive bonds
+// (46)-(49), without renormalisation (the correspondence part (8) is invariant to a constant factor in w;
+// the stabilisation and the adhesion scale with it).
 enum class Influence : std::uint8_t {
-  Constant,      // w = 1
-  InverseLength  // w = delta / |xi|
+  Constant,       // w = 1 (the default)
+  InverseLength,  // w = delta / |xi|
+  Conical,        // w = 1 - |xi| / delta
+  Gaussian        // w = exp(-(2 |xi| / delta)^2), standard deviation delta / 2
 };
+double influence_weight(Influence w, double len, double delta);
 
 // Form of the Li et al. stabilisation T_s (11)-(13), z = Y - F xi, c = 9 kappa / (pi delta^4):
 //  Printed: (12) as printed, T_s = w c (xi.z) xi / |xi|^3. Neither frame-indifferent (for a non-affine
@@ -51,6 +59,14 @@ struct Options {
 
 // Velocity of a particle with prescribed motion at time t, given its reference position.
 using VelocityLaw = std::function<Vec3(double t, const Vec3& x_ref)>;
+
+// What a distributed run changes in the sub-cycling of Model::advance (the loop itself is the same):
+// which particles' limits count, how a limit becomes the global one, and what one sub-step does.
+struct SubcycleHooks {
+  const std::uint8_t* only = nullptr;          // N flags: particles whose limits count (nullptr: all)
+  std::function<double(double)> global_min;    // a rank's limit -> the minimum over all ranks (empty: itself)
+  std::function<void(double)> step;            // one sub-step of size h (empty: Model::step)
+};
 
 class Model {
  public:
@@ -112,6 +128,8 @@ class Model {
   // Advance by dt with body force b (3N, or nullptr to keep the current one), sub-cycled in equal
   // steps not above stable_dt(). Returns the number of sub-steps.
   int advance(double dt, const double* b = nullptr);
+  // The same with the hooks of a distributed run (pd_mpi::DistributedModel::advance): the one sub-cycling loop.
+  int advance(double dt, const double* b, const SubcycleHooks& hooks);
   // One damped velocity-Verlet step (20)-(21) of size dt = begin_step (positions (20)) followed by
   // end_step (forces at the new positions, velocities (21)). Between the two a caller may overwrite
   // positions (ghost particles of a distributed run) through positions_mut().
@@ -138,6 +156,9 @@ class Model {
   const double* deformation_gradient() const { return F_.data(); }  // F_P (10), 9N
   const double* stress() const { return P_.data(); }                // degraded first PK stress, 9N
   const double* force_density() const { return f_.data(); }         // internal+adhesion+collision, 3N
+  // The wall's part of it, adhesion (46) + collision (50), 3N; the adhesion also on prescribed particles
+  // (which receive no force): sum V_P of it is the force the walls exert on the body.
+  const double* wall_force_density() const { return fw_.data(); }
   // Recompute forces/F/stress at the current positions (also done by step()); ensure_forces() only
   // when positions, materials or bonds changed since the last evaluation.
   void compute_forces();
@@ -177,6 +198,7 @@ class Model {
 
  private:
   void build_families();
+  double resolve_ka(const MaterialParams& m);  // m.ka, or k_a from the strength m.sa (cached per s1a, s2a)
   void update_shape_tensor(std::size_t i);
   void refresh_accelerations();
 
@@ -188,7 +210,7 @@ class Model {
   bool forces_stale_ = true, accel_stale_ = true;
 
   // particles (SoA)
-  std::vector<double> x_, y_, v_, a_, f_, b_, vol_;
+  std::vector<double> x_, y_, v_, a_, f_, fw_, b_, vol_;
   std::vector<double> drag_u_, drag_c_;  // empty: no drag
   std::vector<Law> law_;
   std::vector<double> mu_c_, beta_, kappa_, rho_, s1_, s2_, ka_, kb_, s1a_, s2a_;
@@ -202,7 +224,7 @@ class Model {
   // bonds (CSR)
   std::vector<std::size_t> off_;
   std::vector<std::int32_t> nbr_;
-  std::vector<double> wv_, ilen_, mu_;
+  std::vector<double> wv_, w_, ilen_, mu_;  // w V_N, w (empty for w = 1), 1/|xi|, mu
 
   // anchors and adhesive bonds (CSR over particles)
   std::vector<double> xa_, va_;
@@ -211,6 +233,7 @@ class Model {
   std::vector<double> a_wv_, a_ilen_, a_mu_;
   std::vector<double> sumva_;
   CellList anchor_cells_;  // anchors binned by r_c for the collision search (50)
+  std::vector<std::array<double, 3>> strength_cache_;  // (s1a, s2a, flat-wall pull-off stress per unit k_a)
 };
 
 }  // namespace tfsi::pd
