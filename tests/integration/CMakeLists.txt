@@ -95,3 +95,16 @@ endforeach()
 add_test(NAME integration.estimate.counts
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/estimate_test.py --tfsi ${tfsi} --work ${work}/estimate)
 set_tests_properties(integration.estimate.counts PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# Issue 15, a vessel that no primitive describes (benchmarks/vessel): the curved, stenosed artery's surface written by
+# the script, its gmsh tetrahedral mesh (checkMesh), the clot STL, the case and config (tfsi check), then a 10 ms
+# coupled run: anchors from the mesh's wall patch, no anchor site on a clot particle, every particle in the vessel and
+# the clot still attached (seated). And the snappyHexMesh variant of the same case up to tfsi check. About 1 min.
+add_test(NAME integration.vessel.seated
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/vessel/vessel.py --out ${work}/vessel --t-end 0.01
+                 --output-interval 0.005 --expect seated)
+add_test(NAME integration.vessel.snappy_case
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/vessel/vessel.py --mesher snappy --out ${work}/vessel_snappy
+                 --check-only)
+set_tests_properties(integration.vessel.seated integration.vessel.snappy_case PROPERTIES LABELS integration
+                     RUN_SERIAL TRUE TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
