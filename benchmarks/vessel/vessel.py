@@ -26,8 +26,13 @@ config, clot.stl), DIR/run (the run folder of tfsi run), DIR/vessel_side.png (th
 four instants, the vessel outline drawn, coloured by damage), DIR/vessel_geometry.png, DIR/vessel_result.json and
 a result table on stdout.
 
-usage: vessel.py [--out DIR] [--mesher gmsh|snappy] [--h MM] [--dp M] [--ka PA] [--u M/S] [--t-end S]
-                 [--check-only] [--write-only] [--docs]
+usage: vessel.py [--out DIR] [--mesher gmsh|snappy] [--h MM] [--surface-h MM] [--dp M] [--ka PA] [--u M/S]
+                 [--t-end S] [--no-wall-region] [--check-only | --write-only | --post-only] [--expect left|seated]
+                 [--docs]
+
+Defaults: gmsh tetrahedra of edge 0.7 mm (13,439 cells), d_p 0.35 mm (270 particles), k_a 1 kPa: detached at
+0.07 s, out of the outlet from 0.15 s, about 5 min on 2 cores (docs/validation.md, "A vessel that no primitive
+describes").
 """
 import argparse
 import json
@@ -577,7 +582,7 @@ def post(a, h, hs, src, run_dir, info, cm, dt, wall, prep):
     if a.docs:
         dd = os.path.join(fc.REPO, "docs", "validation")
         suffix = "" if a.mesher == "gmsh" else "_snappy"
-        for png in pngs:
+        for png in pngs if a.mesher == "gmsh" else pngs[:1]:
             base = os.path.basename(png).replace(".png", f"{suffix}.png")
             shutil.copy(png, os.path.join(dd, base))
     fmt = lambda v, f="{:.4f}": "-" if v is None or (isinstance(v, float) and v < 0) else f.format(v)  # noqa: E731
