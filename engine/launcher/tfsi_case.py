@@ -9,6 +9,8 @@
                                           only when all edits succeeded; exit 0 when the case then passes check
   tfsi_case.py bounds CASE                the mesh's bounding box (constant/polyMesh/points) as X0,Y0,Z0,X1,Y1,Z1
                                           and its mean cell size (box volume / cells); exit 1 without a mesh
+  tfsi_case.py copy-config SRC DST        copy a run config, with every relative surface `file:` made absolute
+                                          (relative to SRC's folder), so that the copy reads the same files
   tfsi_case.py patches CASE [CONFIG]      the mesh's boundary patches (name, type, faces) from constant/polyMesh/
                                           boundary; with CONFIG, every walls[].patches name must be one of its wall
                                           patches (exit 2 naming the wall, the patch and the mesh's wall patches)
@@ -386,6 +388,23 @@ def patches(case, config=None):
     return 2 if bad else 0
 
 
+def copy_config(src, dst):
+    """The config with relative `file: PATH` values (surface shapes) made absolute against src's folder; the rest of
+    the text unchanged."""
+    base = os.path.dirname(os.path.abspath(src))
+
+    def absolute(m):
+        path = m.group(3)
+        if os.path.isabs(path):
+            return m.group(0)
+        return m.group(1) + m.group(2) + os.path.normpath(os.path.join(base, path)) + m.group(2)
+    text = open(src).read()
+    text = re.sub(r"(\bfile:\s*)(['\"]?)([^'\"\s,}#]+)\2", absolute, text)
+    with open(dst, "w") as f:
+        f.write(text)
+    return 0
+
+
 def main():
     args = sys.argv[1:]
     if len(args) >= 2 and args[0] == "check":
@@ -397,6 +416,8 @@ def main():
         return convert(args[1])
     if len(args) == 2 and args[0] == "bounds":
         return bounds(args[1])
+    if len(args) == 3 and args[0] == "copy-config":
+        return copy_config(args[1], args[2])
     if len(args) in (2, 3) and args[0] == "patches":
         return patches(*args[1:])
     print(__doc__, file=sys.stderr)

@@ -238,12 +238,7 @@ class CoupledRun {
     std::optional<GuardFailure> failure;
     std::vector<char> keep(solid.size(), 1);
     std::vector<long> left_now(cfg_.bodies.size(), 0);
-    for (const std::size_t k : lost) {
-      const int patch = exit_boundary_.patch_left_through(&solid.x[3 * k], cfg_.particles.spacing);
-      if (patch < 0) {
-        failure = lost_particle_failure(cfg_, solid, k, {s.index, s.fluid.time}, exit_boundary_.exit_patch_list());
-        break;
-      }
+    const auto leave = [&](std::size_t k, int patch) {
       ExitRecord e;
       e.id = solid.id[k];
       e.body = solid.body[k];
@@ -255,6 +250,21 @@ class CoupledRun {
       exits_.push_back(e);
       keep[k] = 0;
       ++left_now[static_cast<std::size_t>(e.body)];
+    };
+    // A particle whose centre has crossed an exit patch has left: waiting until no voxel is under it would never
+    // end, since the fluid velocity it is drawn to, F' (39), falls with the part of it still on the pMesh.
+    const double d = cfg_.particles.spacing;
+    for (std::size_t k = scene_->rigid_count(); k < solid.size(); ++k)
+      if (coverage_[k] < 1.0 && scene_->is_free(k))
+        if (const int patch = exit_boundary_.patch_beyond(&solid.x[3 * k], 0.0, d); patch >= 0) leave(k, patch);
+    for (const std::size_t k : lost) {
+      if (!keep[k]) continue;
+      const int patch = exit_boundary_.patch_left_through(&solid.x[3 * k], d);
+      if (patch < 0) {
+        failure = lost_particle_failure(cfg_, solid, k, {s.index, s.fluid.time}, exit_boundary_.exit_patch_list());
+        break;
+      }
+      leave(k, patch);
     }
     fail_collectively(failure, s.fluid.time, s.index);
     if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {

@@ -49,23 +49,40 @@ ExitBoundary::ExitBoundary(const FluidBoundary& b, const config::RunConfig& cfg)
   }
 }
 
-int ExitBoundary::patch_left_through(const double* x, double tol) const {
+namespace {
+// (x - c) . n and the squared sideways distance of x from a face (centre c, unit normal n).
+void face_offsets(const double* x, const double* c, const double* n, double& along, double& side2, double& d2) {
+  const double d[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+  along = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+  d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  side2 = d2 - along * along;
+}
+}  // namespace
+
+int ExitBoundary::patch_beyond(const double* x, double along_min, double lateral) const {
   int best = -1;
   double best_d2 = INFINITY;
   for (std::size_t i = 0; i < radius_.size(); ++i) {
-    const double* c = &centre_[3 * i];
-    const double* n = &normal_[3 * i];
-    const double d[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
-    const double along = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
-    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    const double side2 = d2 - along * along;
-    const double reach = radius_[i] + tol;
-    if (along > -tol && side2 <= reach * reach && d2 < best_d2) {
+    double along, side2, d2;
+    face_offsets(x, &centre_[3 * i], &normal_[3 * i], along, side2, d2);
+    const double reach = radius_[i] + lateral;
+    if (along > along_min && side2 <= reach * reach && d2 < best_d2) {
       best_d2 = d2;
       best = face_patch_[i];
     }
   }
   return best;
+}
+
+bool beyond_an_opening(const FluidBoundary& b, const double* x, double reach) {
+  const std::vector<double>& f = b.open_faces;
+  for (std::size_t k = 0; k + cpl::face_stride <= f.size(); k += cpl::face_stride) {
+    double along, side2, d2;
+    face_offsets(x, &f[k + 1], &f[k + 4], along, side2, d2);
+    const double r = f[k + 7] + reach;
+    if (along > 0 && side2 <= r * r) return true;
+  }
+  return false;
 }
 
 std::string ExitBoundary::exit_patch_list() const {

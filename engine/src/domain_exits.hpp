@@ -25,7 +25,10 @@ class ExitBoundary {
   // The exit patch a point outside the fluid has left through: the nearest exit face (by distance to its centre)
   // that the point lies beyond ((x - c) . n > -tol) and within the face's radius + tol of its centre
   // sideways; -1 when none (the point left through a wall).
-  int patch_left_through(const double* x, double tol) const;
+  int patch_left_through(const double* x, double tol) const { return patch_beyond(x, -tol, tol); }
+  // The exit patch whose plane a point has crossed: the nearest exit face with (x - c) . n > along and x within the
+  // face's radius + lateral of its centre sideways; -1 when none.
+  int patch_beyond(const double* x, double along, double lateral) const;
   const std::string& patch_name(int p) const { return names_[static_cast<std::size_t>(p)]; }
   std::size_t exit_faces() const { return radius_.size(); }
   std::string exit_patch_list() const;
@@ -35,6 +38,10 @@ class ExitBoundary {
   std::vector<int> face_patch_;
   std::vector<double> centre_, normal_, radius_;
 };
+
+// Lattice points beyond an opening of the mesh (past the plane of one of its faces, within the face's radius +
+// reach sideways): for anchors of walls made of mesh patches, which would otherwise wrap round the openings' rims.
+bool beyond_an_opening(const FluidBoundary& b, const double* x, double reach);
 
 // One particle that left the domain.
 struct ExitRecord {

@@ -27,7 +27,9 @@ config::RunConfig load(const InspectArgs& a) {
   std::ifstream in(a.config, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  return config::parse_run_config(text.str(), (fs::path(a.run_dir) / fs::path(a.config).filename()).string());
+  // Relative surface files stay relative to the config's own folder: tfsi run writes them absolute in its copy.
+  return config::parse_run_config(text.str(), (fs::path(a.run_dir) / fs::path(a.config).filename()).string(),
+                                  fs::absolute(a.config).parent_path().string());
 }
 
 // MemAvailable of /proc/meminfo in bytes; 0 when unknown.

@@ -1,5 +1,6 @@
 #include "scene.hpp"
 
+#include "domain_exits.hpp"
 #include "pd_material.hpp"
 #include "wall_anchors.hpp"
 #include "tfsi/geometry/wall_layer.hpp"
@@ -91,11 +92,16 @@ std::vector<double> Scene::anchors_of(const config::WallSpec& w, const FluidBoun
   } catch (const std::exception& e) {
     coupling::abort_job("tfsi engine", where + "cannot tell the fluid side of these faces: " + e.what(), 2);
   }
-  if (!w.region) return a;
-  const geometry::Shape region = config::to_shape(*w.region);
+  // Not in the mouths of the openings (the faces' layer wraps round the inlets' and outlets' rims), and only in the
+  // wall's region when it has one.
+  std::optional<geometry::Shape> region;
+  if (w.region) region = config::to_shape(*w.region);
   std::vector<double> kept;
-  for (std::size_t k = 0; k + 3 <= a.size(); k += 3)
-    if (region.contains(config::Vec3{a[k], a[k + 1], a[k + 2]})) kept.insert(kept.end(), a.begin() + k, a.begin() + k + 3);
+  for (std::size_t k = 0; k + 3 <= a.size(); k += 3) {
+    if (beyond_an_opening(boundary, &a[k], w.thickness)) continue;
+    if (region && !region->contains(config::Vec3{a[k], a[k + 1], a[k + 2]})) continue;
+    kept.insert(kept.end(), a.begin() + static_cast<long>(k), a.begin() + static_cast<long>(k) + 3);
+  }
   return kept;
 }
 

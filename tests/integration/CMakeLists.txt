@@ -94,7 +94,7 @@ set_tests_properties(integration.tobin.through_wall PROPERTIES LABELS integratio
 
 # Issue 18: the launcher as users and schedulers drive it (force safety, option errors, SIGINT / SIGTERM, restart,
 # naming, the memory limit, cases that are not pimpleFoam cases), and the size estimate against the engine's counts.
-foreach(scenario force arguments signals restart naming memory case wall_patches)
+foreach(scenario force arguments signals restart naming memory case wall_patches surface_paths)
   add_test(NAME integration.launcher.${scenario}
            COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.py --tfsi ${tfsi} --work ${work}/launcher ${scenario})
   set_tests_properties(integration.launcher.${scenario} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

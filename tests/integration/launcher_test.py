@@ -430,13 +430,43 @@ def scenario_wall_patches(work):
     check(not os.path.exists(os.path.join(work, "R")), "nothing is written")
 
 
+def scenario_surface_paths(work):
+    """A body from a surface file named relative to the config's folder: tfsi check (which reads the config as it
+    will be copied into the run folder) and tfsi run (which copies it there) read the same file."""
+    import yaml
+    inputs = os.path.join(work, "inputs")
+    os.makedirs(os.path.join(inputs, "shapes"))
+    lo, hi = (0.4, 0.6, 0.0), (0.6, 0.7, 0.025)  # the skeleton's deformable block, as a closed box surface
+    corner = lambda i: [hi[k] if (i >> k) & 1 else lo[k] for k in range(3)]  # noqa: E731
+    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    with open(os.path.join(inputs, "shapes", "block.stl"), "w") as f:
+        f.write("solid block\n")
+        for q in faces:
+            for t in ((q[0], q[1], q[2]), (q[0], q[2], q[3])):
+                f.write("facet normal 0 0 0\nouter loop\n" + "".join(
+                    "vertex %r %r %r\n" % tuple(corner(i)) for i in t) + "endloop\nendfacet\n")
+        f.write("endsolid block\n")
+    cfg = yaml.safe_load(open(os.path.join(REPO, "configs", "skeleton", "deformable.yaml")))
+    cfg["bodies"][0]["shape"] = {"type": "surface", "file": "shapes/block.stl"}
+    config = os.path.join(inputs, "surface.yaml")
+    yaml.safe_dump(cfg, open(config, "w"))
+    case = case_copy(os.path.join(work, "case"), endTime=0.02, writeInterval=0.02)
+    out = os.path.join(work, "R")
+    p = tfsi(["check", "-o", out, case, config], cwd=work)
+    check(p.returncode == 0, f"tfsi check reads the surface relative to the config ({p.stderr.strip()[-300:]})")
+    p = tfsi(["run", "-o", out, case, config], cwd=work)
+    check(p.returncode == 0, f"tfsi run reads it too ({p.stderr.strip()[-300:]})")
+    copied = open(os.path.join(out, "surface.yaml")).read() if os.path.exists(os.path.join(out, "surface.yaml")) else ""
+    check(os.path.join(inputs, "shapes", "block.stl") in copied, "the run folder's copy names the file by its absolute path")
+
+
 def main():
     global TFSI
     ap = argparse.ArgumentParser()
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["force", "arguments", "signals", "restart", "naming", "memory", "case",
-                                         "wall_patches"])
+                                         "wall_patches", "surface_paths"])
     a = ap.parse_args()
     TFSI = os.path.abspath(a.tfsi)
     work = os.path.join(a.work, a.scenario)

@@ -381,7 +381,7 @@ void check_bodies_hold_particles(const RunConfig& c, const YAML::Node& root, con
 
 }  // namespace
 
-RunConfig parse_run_config(const std::string& yaml_text, const std::string& path) {
+RunConfig parse_run_config(const std::string& yaml_text, const std::string& path, const std::string& inputs_dir) {
   YAML::Node root;
   try {
     const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
@@ -396,7 +396,7 @@ RunConfig parse_run_config(const std::string& yaml_text, const std::string& path
     const int col = ex.mark.is_null() ? 1 : ex.mark.column + 1;
     throw ConfigError(path, line, col, "(syntax)", "YAML syntax error: " + ex.msg);
   }
-  const YAML::Node resolved = detail::validate(root, path);
+  const YAML::Node resolved = detail::validate(root, path, inputs_dir);
   RunConfig config = build(resolved, fs::absolute(fs::path(path)).lexically_normal());
   detail::forget_surfaces();
   check_bodies_hold_particles(config, root, path);

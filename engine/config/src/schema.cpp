@@ -27,6 +27,7 @@ const char* const kNamePattern = "[A-Za-z0-9_.-]+";
 constexpr double kIntMax = 2147483647.0, kIntMin = -2147483648.0;
 
 thread_local std::string g_file;  // file named in errors raised by fail_at
+thread_local std::string g_inputs;  // folder that relative input files (surfaces) are read from; empty: g_file's
 // Surfaces read while validating, taken by the builder: keyed by absolute file and placement.
 thread_local std::map<std::string, std::shared_ptr<const geometry::Surface>> g_surfaces;
 
@@ -531,7 +532,8 @@ void fail_at(const YAML::Node& node, const std::string& key, const std::string& 
 
 std::string surface_file(const YAML::Node& shape) {
   const std::filesystem::path f = shape["file"].as<std::string>();
-  const std::filesystem::path dir = std::filesystem::absolute(std::filesystem::path(g_file)).parent_path();
+  const std::filesystem::path dir = std::filesystem::absolute(
+      g_inputs.empty() ? std::filesystem::path(g_file).parent_path() : std::filesystem::path(g_inputs));
   return (f.is_absolute() ? f : dir / f).lexically_normal().string();
 }
 
@@ -557,8 +559,9 @@ std::shared_ptr<const geometry::Surface> surface_of(const YAML::Node& shape) {
 
 void forget_surfaces() { g_surfaces.clear(); }
 
-YAML::Node validate(const YAML::Node& root, const std::string& file) {
+YAML::Node validate(const YAML::Node& root, const std::string& file, const std::string& inputs_dir) {
   g_file = file;
+  g_inputs = inputs_dir;
   g_surfaces.clear();
   if (!root.IsDefined() || root.IsNull()) {
     throw ConfigError(file, 1, 1, "(root)", "the file is empty; expected a map with at least version, fluid, particles and bodies");

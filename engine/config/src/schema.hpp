@@ -81,7 +81,8 @@ const std::vector<Rule>& rules();
 
 // Validates the document; returns the resolved tree (defaults filled in, Optional keys absent when
 // not given). Throws ConfigError naming `file`.
-YAML::Node validate(const YAML::Node& root, const std::string& file);
+// inputs_dir: the folder relative input files (surfaces) are read from; empty: the folder of `file`.
+YAML::Node validate(const YAML::Node& root, const std::string& file, const std::string& inputs_dir = "");
 
 // Raises a ConfigError at a node of the document currently being validated (used by rules).
 [[noreturn]] void fail_at(const YAML::Node& node, const std::string& key, const std::string& message,

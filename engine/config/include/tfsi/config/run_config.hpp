@@ -237,7 +237,9 @@ struct RunConfig {
 RunConfig load_run_config(const std::string& path);
 // Same on text already in memory (e.g. read by rank 0 and broadcast); `path` names the file for
 // messages, the default run name and the folder that relative output_dir is resolved against.
-RunConfig parse_run_config(const std::string& yaml_text, const std::string& path);
+// inputs_dir: where relative input files (surfaces) are read from, when the text is not at `path` yet (tfsi check
+// of the config as it will be copied into a run folder); empty: the folder of `path`.
+RunConfig parse_run_config(const std::string& yaml_text, const std::string& path, const std::string& inputs_dir = "");
 
 // The fully resolved config as YAML (defaults filled in; a `derived:` map holds derived values).
 // Without the `derived:` map it loads back to an equal RunConfig.
