@@ -220,10 +220,10 @@ class CoupledRun {
     reaction_.relax(solid.v.data(), increment, target_.data());
   }
 
-  // A free deformable particle with no fluid cell under it has left the fluid domain: through an exit patch
-  // (the outlet) it is taken out of the coupling and recorded; any other way (through a wall without anchors,
-  // or a body placed outside the mesh) ends the run. Checked right after a regroup could have moved the active
-  // region, when the stencil is current, and before the force (32) so that particles gone feel none.
+  // Every free particle still on the fluid mesh, or gone through an exit patch: then it is taken out of the coupling
+  // and recorded; a particle lost any other way (through a wall without anchors, or a body placed outside the mesh)
+  // ends the run. Checked right after a regroup could have moved the active region, when the stencil is current, and
+  // before the force (32) so that particles gone feel none.
   void check_domain(const Step& s) {
     CostSplit::Clock clock(cost_);
     const bool first = s.index == first_step_;
@@ -233,11 +233,22 @@ class CoupledRun {
     transfer_.coverage(solid.x.data(), solid.size(), coverage_.data());
     check_rigid_bodies(s, first);
     if (!scene_->pd()) return;
-    const std::vector<std::size_t> lost =
-        lost_particles(*scene_, coverage_, [this](const double* x) { return inside_some_cell(x); });
-    std::optional<GuardFailure> failure;
     std::vector<char> keep(solid.size(), 1);
     std::vector<long> left_now(cfg_.bodies.size(), 0);
+    fail_collectively(find_exits(s, keep, left_now), s.fluid.time, s.index);
+    if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
+      scene_->retire(keep);
+      reaction_.keep(keep);
+    }
+    record_exits(left_now, s.fluid.time);
+    clock.lap(CostSplit::other);
+  }
+
+  // The particles that left this step (keep[k] = 0, counted per body in left_now, recorded in exits_), or the
+  // failure of one that did not leave through an exit patch.
+  std::optional<GuardFailure> find_exits(const Step& s, std::vector<char>& keep, std::vector<long>& left_now) {
+    const SolidView& solid = scene_->solid();
+    const double d = cfg_.particles.spacing;
     const auto leave = [&](std::size_t k, int patch) {
       ExitRecord e;
       e.id = solid.id[k];
@@ -246,33 +257,24 @@ class CoupledRun {
       std::copy(&solid.x[3 * k], &solid.x[3 * k] + 3, e.x);
       std::copy(&solid.v[3 * k], &solid.v[3 * k] + 3, e.v);
       e.patch = patch;
-      e.volume = std::pow(cfg_.particles.spacing, 3);
+      e.volume = d * d * d;
       exits_.push_back(e);
       keep[k] = 0;
       ++left_now[static_cast<std::size_t>(e.body)];
     };
     // A particle whose centre has crossed an exit patch has left: waiting until no voxel is under it would never
     // end, since the fluid velocity it is drawn to, F' (39), falls with the part of it still on the pMesh.
-    const double d = cfg_.particles.spacing;
     for (std::size_t k = scene_->rigid_count(); k < solid.size(); ++k)
       if (coverage_[k] < 1.0 && scene_->is_free(k))
         if (const int patch = exit_boundary_.patch_beyond(&solid.x[3 * k], 0.0, d); patch >= 0) leave(k, patch);
-    for (const std::size_t k : lost) {
+    for (const std::size_t k : lost_particles(*scene_, coverage_, [this](const double* x) { return inside_some_cell(x); })) {
       if (!keep[k]) continue;
       const int patch = exit_boundary_.patch_left_through(&solid.x[3 * k], d);
-      if (patch < 0) {
-        failure = lost_particle_failure(cfg_, solid, k, {s.index, s.fluid.time}, exit_boundary_.exit_patch_list());
-        break;
-      }
+      if (patch < 0)
+        return lost_particle_failure(cfg_, solid, k, {s.index, s.fluid.time}, exit_boundary_.exit_patch_list());
       leave(k, patch);
     }
-    fail_collectively(failure, s.fluid.time, s.index);
-    if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
-      scene_->retire(keep);
-      reaction_.keep(keep);
-    }
-    record_exits(left_now, s.fluid.time);
-    clock.lap(CostSplit::other);
+    return std::nullopt;
   }
 
   // Static and prescribed bodies: on the fluid mesh at the start and not filling all of it, and prescribed ones
