@@ -1,5 +1,6 @@
 #include "tfsi/coupling/protocol.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cstdio>
@@ -80,10 +81,13 @@ void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::s
                     timeout_s, what.c_str());
       abort_job("tfsi", buf, 4);
     }
-    // Spin briefly, then back off to at most 1 ms so an idle side does not steal a core.
+    // Spin briefly, then back off so an idle side does not steal a core: sleeps double up to 1 % of the time
+    // waited so far (at most 1 ms), so waking late adds at most about 1 % to any wait.
     if (waited > 1e-3) {
       std::this_thread::sleep_for(pause);
-      if (pause < std::chrono::microseconds(1000)) pause *= 2;
+      const auto cap = std::min(std::chrono::microseconds(1000),
+                                std::chrono::microseconds(static_cast<long>(1e4 * waited)));
+      pause = std::min(2 * pause, std::max(cap, std::chrono::microseconds(1)));
     }
   }
 }
