@@ -192,104 +192,123 @@ std::string sanitize_name(const std::string& stem) {
   return s;
 }
 
+RunSection build_run(const YAML::Node& run, const fs::path& file) {
+  RunSection r;
+  r.name = run["name"] ? run["name"].as<std::string>() : sanitize_name(file.stem().string());
+  const fs::path out = run["output_dir"].as<std::string>();
+  r.output_dir = (out.is_absolute() ? out : file.parent_path() / out).lexically_normal().string();
+  if (run["output_interval"]) r.output_interval = run["output_interval"].as<double>();
+  if (run["checkpoint_interval"]) r.checkpoint_interval = run["checkpoint_interval"].as<double>();
+  r.checkpoint_keep = run["checkpoint_keep"].as<int>();
+  if (run["max_memory_gb"]) r.max_memory_gb = run["max_memory_gb"].as<double>();
+  const std::string progress = run["progress"].as<std::string>();
+  r.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
+  r.stop_when = from_name(run["stop_when"].as<std::string>(), {StopWhen::EndTime, StopWhen::BodiesLeft});
+  if (run["exit_patches"])
+    for (const auto& p : run["exit_patches"]) r.exit_patches.push_back(p.as<std::string>());
+  return r;
+}
+
+// coupling.solid_force "auto" is resolved once the bodies are known (build).
+CouplingSection build_coupling(const YAML::Node& coupling, double spacing) {
+  CouplingSection c;
+  c.timeout_s = coupling["timeout_s"].as<double>();
+  c.reaction_force = coupling["solid_force"].as<std::string>() == "reaction";
+  c.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
+  const std::string internal = coupling["internal_fluid"].as<std::string>();
+  c.internal_fluid = from_name(internal, {InternalFluid::Rigid, InternalFluid::Particle, InternalFluid::None});
+  c.active_margin_derived = !coupling["active_margin"];
+  c.active_margin = c.active_margin_derived ? 2.0 * spacing : coupling["active_margin"].as<double>();
+  return c;
+}
+
+ForcingSection build_forcing(const YAML::Node& forcing) {
+  ForcingSection f;
+  const YAML::Node sh = forcing["sharpening"];
+  auto& s = f.sharpening;
+  s.type = from_name(sh["type"].as<std::string>(), {SharpeningType::Power, SharpeningType::Tanh, SharpeningType::None});
+  if (sh["exponent"]) s.exponent = sh["exponent"].as<double>();
+  if (sh["width"]) s.width = sh["width"].as<double>();
+  if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
+  f.ramp.start = forcing["ramp"]["start"].as<double>();
+  f.ramp.duration = forcing["ramp"]["duration"].as<double>();
+  return f;
+}
+
+PdSection build_pd(const YAML::Node& pd) {
+  PdSection p;
+  p.damping = pd["damping"].as<double>();
+  p.courant = pd["courant"].as<double>();
+  p.max_speed = pd["max_speed"].as<double>();
+  p.kinetic_energy_growth = pd["kinetic_energy_growth"].as<double>();
+  if (pd["max_kinetic_energy"]) p.max_kinetic_energy = pd["max_kinetic_energy"].as<double>();
+  p.collision_radius = pd["collision_radius"].as<double>();
+  p.contact_damping = pd["contact_damping"].as<double>();
+  p.stability = pd["stability"].as<double>();
+  p.max_substeps = pd["max_substeps"].as<int>();
+  p.stabilisation_scale = pd["stabilisation_scale"].as<double>();
+  p.influence = from_name(pd["influence"].as<std::string>(), {Influence::Constant, Influence::Conical, Influence::Gaussian});
+  return p;
+}
+
+DiagnosticsSection build_diagnostics(const YAML::Node& dg) {
+  DiagnosticsSection d;
+  if (dg["reference_velocity"]) d.reference_velocity = dg["reference_velocity"].as<double>();
+  if (dg["reference_area"]) d.reference_area = dg["reference_area"].as<double>();
+  for (auto [key, out] : {std::pair{"drag_direction", &d.drag_direction}, std::pair{"lift_direction", &d.lift_direction}}) {
+    const Vec3 v = vec(dg[key]);
+    const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    *out = {v[0] / n, v[1] / n, v[2] / n};
+  }
+  return d;
+}
+
+BodySpec build_body(const YAML::Node& b) {
+  BodySpec body;
+  body.name = b["name"].as<std::string>();
+  body.kind = from_name(b["kind"].as<std::string>(), {BodyKind::Static, BodyKind::Prescribed, BodyKind::Deformable});
+  if (const YAML::Node m = b["material"]) body.material = build_material(m);
+  if (const YAML::Node cl = b["clamp"]) body.clamp = build_shape(cl);
+  for (const auto& rg : b["regions"])
+    body.regions.push_back({rg["name"].as<std::string>(), build_shape(rg["shape"]), build_material(rg["material"])});
+  body.shape = build_shape(b["shape"]);
+  if (const YAML::Node m = b["motion"]) {
+    body.motion.velocity = vec(m["velocity"]);
+    body.motion.amplitude = vec(m["amplitude"]);
+    body.motion.frequency = m["frequency"].as<double>();
+    body.motion.phase = m["phase"].as<double>();
+  }
+  return body;
+}
+
+WallSpec build_wall(const YAML::Node& w, double horizon) {
+  WallSpec wall;
+  wall.name = w["name"].as<std::string>();
+  if (w["fluid_region"]) wall.fluid_region = build_shape(w["fluid_region"]);
+  if (w["patches"])
+    for (const auto& p : w["patches"]) wall.patches.push_back(p.as<std::string>());
+  if (w["region"]) wall.region = build_shape(w["region"]);
+  wall.thickness_derived = !w["thickness"];
+  wall.thickness = wall.thickness_derived ? horizon : w["thickness"].as<double>();
+  return wall;
+}
+
 RunConfig build(const YAML::Node& r, const fs::path& file) {
   RunConfig c;
   c.version = r["version"].as<int>();
   c.source_file = file.string();
-
-  const YAML::Node run = r["run"];
-  c.run.name = run["name"] ? run["name"].as<std::string>() : sanitize_name(file.stem().string());
-  const fs::path out = run["output_dir"].as<std::string>();
-  c.run.output_dir = (out.is_absolute() ? out : file.parent_path() / out).lexically_normal().string();
-  if (run["output_interval"]) c.run.output_interval = run["output_interval"].as<double>();
-  if (run["checkpoint_interval"]) c.run.checkpoint_interval = run["checkpoint_interval"].as<double>();
-  c.run.checkpoint_keep = run["checkpoint_keep"].as<int>();
-  if (run["max_memory_gb"]) c.run.max_memory_gb = run["max_memory_gb"].as<double>();
-  const std::string progress = run["progress"].as<std::string>();
-  c.run.progress = from_name(progress, {ProgressMode::Auto, ProgressMode::Tty, ProgressMode::Plain, ProgressMode::Off});
-  c.run.stop_when = from_name(run["stop_when"].as<std::string>(), {StopWhen::EndTime, StopWhen::BodiesLeft});
-  if (run["exit_patches"])
-    for (const auto& p : run["exit_patches"]) c.run.exit_patches.push_back(p.as<std::string>());
-
+  c.run = build_run(r["run"], file);
   c.fluid.rho = r["fluid"]["rho"].as<double>();
   c.particles.spacing = r["particles"]["spacing"].as<double>();
   c.particles.horizon_ratio = r["particles"]["horizon_ratio"].as<double>();
-
-  const YAML::Node coupling = r["coupling"];
-  c.coupling.timeout_s = coupling["timeout_s"].as<double>();
-  const std::string solid_force = coupling["solid_force"].as<std::string>();
-  c.coupling.reaction_force = solid_force == "reaction";  // "auto" is resolved once the bodies are known
-  c.coupling.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
-  const std::string internal = coupling["internal_fluid"].as<std::string>();
-  c.coupling.internal_fluid = from_name(internal, {InternalFluid::Rigid, InternalFluid::Particle, InternalFluid::None});
-  c.coupling.active_margin_derived = !coupling["active_margin"];
-  c.coupling.active_margin =
-      c.coupling.active_margin_derived ? 2.0 * c.particles.spacing : coupling["active_margin"].as<double>();
-
-  const YAML::Node sh = r["forcing"]["sharpening"];
-  const std::string st = sh["type"].as<std::string>();
-  auto& s = c.forcing.sharpening;
-  s.type = from_name(st, {SharpeningType::Power, SharpeningType::Tanh, SharpeningType::None});
-  if (sh["exponent"]) s.exponent = sh["exponent"].as<double>();
-  if (sh["width"]) s.width = sh["width"].as<double>();
-  if (sh["threshold"]) s.threshold = sh["threshold"].as<double>();
-
-  c.forcing.ramp.start = r["forcing"]["ramp"]["start"].as<double>();
-  c.forcing.ramp.duration = r["forcing"]["ramp"]["duration"].as<double>();
-  c.pd.damping = r["pd"]["damping"].as<double>();
-  c.pd.courant = r["pd"]["courant"].as<double>();
-  c.pd.max_speed = r["pd"]["max_speed"].as<double>();
-  c.pd.kinetic_energy_growth = r["pd"]["kinetic_energy_growth"].as<double>();
-  if (r["pd"]["max_kinetic_energy"]) c.pd.max_kinetic_energy = r["pd"]["max_kinetic_energy"].as<double>();
-  c.pd.collision_radius = r["pd"]["collision_radius"].as<double>();
-  c.pd.contact_damping = r["pd"]["contact_damping"].as<double>();
-  c.pd.stability = r["pd"]["stability"].as<double>();
-  c.pd.max_substeps = r["pd"]["max_substeps"].as<int>();
-  c.pd.stabilisation_scale = r["pd"]["stabilisation_scale"].as<double>();
-  c.pd.influence = from_name(r["pd"]["influence"].as<std::string>(),
-                             {Influence::Constant, Influence::Conical, Influence::Gaussian});
-
-  const YAML::Node dg = r["diagnostics"];
-  if (dg["reference_velocity"]) c.diagnostics.reference_velocity = dg["reference_velocity"].as<double>();
-  if (dg["reference_area"]) c.diagnostics.reference_area = dg["reference_area"].as<double>();
-  for (auto [key, out] : {std::pair{"drag_direction", &c.diagnostics.drag_direction},
-                          std::pair{"lift_direction", &c.diagnostics.lift_direction}}) {
-    const Vec3 d = vec(dg[key]);
-    const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    *out = {d[0] / n, d[1] / n, d[2] / n};
-  }
-
-  for (const auto& b : r["bodies"]) {
-    BodySpec body;
-    body.name = b["name"].as<std::string>();
-    const std::string kind = b["kind"].as<std::string>();
-    body.kind = from_name(kind, {BodyKind::Static, BodyKind::Prescribed, BodyKind::Deformable});
-    if (const YAML::Node m = b["material"]) body.material = build_material(m);
-    if (const YAML::Node cl = b["clamp"]) body.clamp = build_shape(cl);
-    for (const auto& rg : b["regions"]) body.regions.push_back({rg["name"].as<std::string>(), build_shape(rg["shape"]),
-                                                                build_material(rg["material"])});
-    body.shape = build_shape(b["shape"]);
-    if (const YAML::Node m = b["motion"]) {
-      body.motion.velocity = vec(m["velocity"]);
-      body.motion.amplitude = vec(m["amplitude"]);
-      body.motion.frequency = m["frequency"].as<double>();
-      body.motion.phase = m["phase"].as<double>();
-    }
-    c.bodies.push_back(std::move(body));
-  }
-  if (solid_force == "auto")
+  c.coupling = build_coupling(r["coupling"], c.particles.spacing);
+  c.forcing = build_forcing(r["forcing"]);
+  c.pd = build_pd(r["pd"]);
+  c.diagnostics = build_diagnostics(r["diagnostics"]);
+  for (const auto& b : r["bodies"]) c.bodies.push_back(build_body(b));
+  if (r["coupling"]["solid_force"].as<std::string>() == "auto")
     for (const auto& b : c.bodies) c.coupling.reaction_force = c.coupling.reaction_force || b.kind == BodyKind::Deformable;
-  for (const auto& w : r["walls"]) {
-    WallSpec wall;
-    wall.name = w["name"].as<std::string>();
-    if (w["fluid_region"]) wall.fluid_region = build_shape(w["fluid_region"]);
-    if (w["patches"])
-      for (const auto& p : w["patches"]) wall.patches.push_back(p.as<std::string>());
-    if (w["region"]) wall.region = build_shape(w["region"]);
-    wall.thickness_derived = !w["thickness"];
-    wall.thickness = wall.thickness_derived ? c.particles.horizon() : w["thickness"].as<double>();
-    c.walls.push_back(std::move(wall));
-  }
+  for (const auto& w : r["walls"]) c.walls.push_back(build_wall(w, c.particles.horizon()));
   return c;
 }
 
