@@ -435,12 +435,7 @@ RunConfig load_run_config(const std::string& path) {
   return parse_run_config(text.str(), path);
 }
 
-std::string resolved_yaml(const RunConfig& c) {
-  YAML::Emitter e;
-  e << YAML::Comment("Resolved run config (defaults filled in) of " + c.source_file);
-  e << YAML::BeginMap;
-  e << YAML::Key << "version" << YAML::Value << c.version;
-
+void emit_run(YAML::Emitter& e, const RunConfig& c) {
   e << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << c.run.name;
   e << YAML::Key << "output_dir" << YAML::Value << c.run.output_dir;
@@ -453,6 +448,10 @@ std::string resolved_yaml(const RunConfig& c) {
   if (!c.run.exit_patches.empty()) e << YAML::Key << "exit_patches" << YAML::Value << YAML::Flow << c.run.exit_patches;
   e << YAML::EndMap;
 
+}
+
+// coupling, fluid, diagnostics, particles, forcing, pd.
+void emit_sections(YAML::Emitter& e, const RunConfig& c) {
   e << YAML::Key << "coupling" << YAML::Value << YAML::BeginMap;
   emit_num(e, "timeout_s", c.coupling.timeout_s);
   emit_num(e, "active_margin", c.coupling.active_margin);
@@ -506,6 +505,9 @@ std::string resolved_yaml(const RunConfig& c) {
   e << YAML::Key << "influence" << YAML::Value << to_string(c.pd.influence);
   e << YAML::EndMap;
 
+}
+
+void emit_bodies(YAML::Emitter& e, const RunConfig& c) {
   e << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
   for (const auto& b : c.bodies) {
     e << YAML::BeginMap;
@@ -544,6 +546,9 @@ std::string resolved_yaml(const RunConfig& c) {
   }
   e << YAML::EndSeq;
 
+}
+
+void emit_walls(YAML::Emitter& e, const RunConfig& c) {
   if (!c.walls.empty()) {
     e << YAML::Key << "walls" << YAML::Value << YAML::BeginSeq;
     for (const auto& w : c.walls) {
@@ -579,6 +584,17 @@ std::string resolved_yaml(const RunConfig& c) {
   }
   e << YAML::EndSeq << YAML::EndMap;
 
+}
+
+std::string resolved_yaml(const RunConfig& c) {
+  YAML::Emitter e;
+  e << YAML::Comment("Resolved run config (defaults filled in) of " + c.source_file);
+  e << YAML::BeginMap;
+  e << YAML::Key << "version" << YAML::Value << c.version;
+  emit_run(e, c);
+  emit_sections(e, c);
+  emit_bodies(e, c);
+  emit_walls(e, c);
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
 }
