@@ -342,75 +342,78 @@ double parse_number(const YAML::Node& n, const std::string& path, bool integer) 
 
 YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path);
 
+YAML::Node validate_number(const Entry& e, const YAML::Node& v, const std::string& path) {
+  const double x = parse_number(v, path, e.type == VT::Integer);
+  if (e.range && !in_range(x, *e.range)) fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
+  if (e.type == VT::Integer) return YAML::Node(std::to_string(static_cast<long long>(x)));
+  return YAML::Node(format_number(x));
+}
+
+YAML::Node validate_string(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsScalar()) fail_at(v, path, "expected a string, got " + node_kind(v));
+  const std::string s = v.Scalar();
+  for (const auto& [choice, why] : e.reserved) {
+    if (s == choice) fail_at(v, path, why, join_list(e.choices));
+  }
+  if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), s) == e.choices.end()) {
+    const std::string near = closest(s, e.choices);
+    fail_at(v, path, "unknown value '" + s + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"),
+            join_list(e.choices));
+  }
+  if (!e.pattern.empty() && !std::regex_match(s, std::regex(e.pattern))) {
+    fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+  }
+  return YAML::Node(s);
+}
+
+YAML::Node validate_names(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence()) fail_at(v, path, "expected a list of names, got " + node_kind(v));
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string item = path + "[" + std::to_string(i) + "]";
+    if (!v[i].IsScalar()) fail_at(v[i], item, "expected a name, got " + node_kind(v[i]));
+    if (!e.pattern.empty() && !std::regex_match(v[i].Scalar(), std::regex(e.pattern))) {
+      fail_at(v[i], item, "invalid name '" + v[i].Scalar() + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+    }
+    out.push_back(v[i].Scalar());
+  }
+  out.SetStyle(YAML::EmitterStyle::Flow);
+  return out;
+}
+
+YAML::Node validate_vector(const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence() || v.size() != 3) {
+    const std::string got = v.IsSequence() ? "a sequence of " + std::to_string(v.size()) : node_kind(v);
+    fail_at(v, path, "expected a vector of exactly 3 numbers [x, y, z], got " + got);
+  }
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < 3; ++i) out.push_back(format_number(parse_number(v[i], path + "[" + std::to_string(i) + "]", false)));
+  out.SetStyle(YAML::EmitterStyle::Flow);
+  return out;
+}
+
+YAML::Node validate_list(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence()) fail_at(v, path, "expected a list, got " + node_kind(v));
+  if (v.size() < e.min_items) {
+    fail_at(v, path, "needs at least " + std::to_string(e.min_items) + " entr" + (e.min_items == 1 ? "y" : "ies") +
+                         ", got " + std::to_string(v.size()));
+  }
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back(validate_map(v[i], e.child_section(), path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
 YAML::Node validate_value(const Entry& e, const YAML::Node& v, const std::string& path) {
   switch (e.type) {
     case VT::Integer:
-    case VT::Number: {
-      const double x = parse_number(v, path, e.type == VT::Integer);
-      if (e.range && !in_range(x, *e.range)) {
-        fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
-      }
-      if (e.type == VT::Integer) return YAML::Node(std::to_string(static_cast<long long>(x)));
-      return YAML::Node(format_number(x));
-    }
-    case VT::String: {
-      if (!v.IsScalar()) fail_at(v, path, "expected a string, got " + node_kind(v));
-      const std::string s = v.Scalar();
-      for (const auto& [choice, why] : e.reserved) {
-        if (s == choice) fail_at(v, path, why, join_list(e.choices));
-      }
-      if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), s) == e.choices.end()) {
-        const std::string near = closest(s, e.choices);
-        fail_at(v, path, "unknown value '" + s + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"),
-                join_list(e.choices));
-      }
-      if (!e.pattern.empty() && !std::regex_match(s, std::regex(e.pattern))) {
-        fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
-      }
-      return YAML::Node(s);
-    }
-    case VT::StringList: {
-      if (!v.IsSequence()) fail_at(v, path, "expected a list of names, got " + node_kind(v));
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        const std::string item = path + "[" + std::to_string(i) + "]";
-        if (!v[i].IsScalar()) fail_at(v[i], item, "expected a name, got " + node_kind(v[i]));
-        if (!e.pattern.empty() && !std::regex_match(v[i].Scalar(), std::regex(e.pattern))) {
-          fail_at(v[i], item, "invalid name '" + v[i].Scalar() + "': use letters, digits, '_', '.' and '-' only", e.pattern);
-        }
-        out.push_back(v[i].Scalar());
-      }
-      out.SetStyle(YAML::EmitterStyle::Flow);
-      return out;
-    }
-    case VT::Vector3: {
-      if (!v.IsSequence() || v.size() != 3) {
-        const std::string got = v.IsSequence() ? "a sequence of " + std::to_string(v.size()) : node_kind(v);
-        fail_at(v, path, "expected a vector of exactly 3 numbers [x, y, z], got " + got);
-      }
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < 3; ++i) {
-        out.push_back(format_number(parse_number(v[i], path + "[" + std::to_string(i) + "]", false)));
-      }
-      out.SetStyle(YAML::EmitterStyle::Flow);
-      return out;
-    }
+    case VT::Number: return validate_number(e, v, path);
+    case VT::String: return validate_string(e, v, path);
+    case VT::StringList: return validate_names(e, v, path);
+    case VT::Vector3: return validate_vector(v, path);
     case VT::Map:
-    case VT::Shape:
-      return validate_map(v, e.child_section(), path);
+    case VT::Shape: return validate_map(v, e.child_section(), path);
     case VT::MapList:
-    case VT::ShapeList: {
-      if (!v.IsSequence()) fail_at(v, path, "expected a list, got " + node_kind(v));
-      if (v.size() < e.min_items) {
-        fail_at(v, path, "needs at least " + std::to_string(e.min_items) + " entr" + (e.min_items == 1 ? "y" : "ies") +
-                             ", got " + std::to_string(v.size()));
-      }
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        out.push_back(validate_map(v[i], e.child_section(), path + "[" + std::to_string(i) + "]"));
-      }
-      return out;
-    }
+    case VT::ShapeList: return validate_list(e, v, path);
   }
   return {};
 }
@@ -423,18 +426,11 @@ bool condition_holds(const Condition& c, const YAML::Node& resolved) {
 
 std::string section_title(const std::string& section) { return section.empty() ? "the top level" : section; }
 
-YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path) {
-  std::vector<const Entry*> decl;
-  std::vector<std::string> names;
-  for (const auto& e : entries()) {
-    if (e.section == section) { decl.push_back(&e); names.push_back(e.name); }
-  }
+// The keys of a map, each a plain, declared name given once: name -> (key node, value node).
+std::map<std::string, std::pair<YAML::Node, YAML::Node>> given_keys(const YAML::Node& node, const std::string& section,
+                                                                     const std::string& path,
+                                                                     const std::vector<std::string>& names) {
   const std::string here = path.empty() ? "(root)" : path;
-  if (!node.IsMap()) {
-    fail_at(node, here, "expected a map, got " + node_kind(node), join_list(names));
-  }
-
-  // Keys given: scalar, known, each once.
   std::map<std::string, std::pair<YAML::Node, YAML::Node>> given;
   for (const auto& kv : node) {
     const YAML::Node k = kv.first;
@@ -458,6 +454,22 @@ YAML::Node validate_map(const YAML::Node& node, const std::string& section, cons
     if (given.count(name)) fail_at(k, join(path, name), "duplicate key '" + name + "'");
     given.emplace(name, std::make_pair(k, kv.second));
   }
+
+  return given;
+}
+
+YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path) {
+  std::vector<const Entry*> decl;
+  std::vector<std::string> names;
+  for (const auto& e : entries()) {
+    if (e.section == section) { decl.push_back(&e); names.push_back(e.name); }
+  }
+  const std::string here = path.empty() ? "(root)" : path;
+  if (!node.IsMap()) {
+    fail_at(node, here, "expected a map, got " + node_kind(node), join_list(names));
+  }
+
+  const std::map<std::string, std::pair<YAML::Node, YAML::Node>> given = given_keys(node, section, path, names);
 
   YAML::Node out(YAML::NodeType::Map);
   auto handle = [&](const Entry& e) {
