@@ -110,24 +110,13 @@ bool voxel_in_fluid(const std::vector<config::WallSpec>& walls, const Vec3& p, d
 
 }  // namespace
 
-SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOptions& opt) {
-  // Walls given by mesh patches need the mesh's faces: their anchors are not estimated here (see patch_walls).
-  config::RunConfig cfg = full;
-  cfg.walls.clear();
-  for (const auto& w : full.walls)
-    if (w.fluid_region) cfg.walls.push_back(w);
-  SceneEstimate s;
-  for (const auto& w : full.walls)
-    if (!w.fluid_region) s.patch_walls.push_back(w.name);
-  const double d = cfg.particles.spacing;
-  const auto& bodies = cfg.bodies;
-  std::vector<const ShapeSpec*> deformable;
-  for (const auto& b : bodies)
-    if (b.kind == config::BodyKind::Deformable) deformable.push_back(&b.shape);
+namespace {
 
-  // Per body the extreme lattice points inside it (the particle centres' box), for the active boxes below.
+// Per body its particles (the lattice points inside its shape), and the box of their centres.
+std::vector<Aabb> count_particles(const config::RunConfig& cfg, const EstimateOptions& opt, SceneEstimate& s) {
+  const double d = cfg.particles.spacing;
   std::vector<Aabb> centres;
-  for (const auto& b : bodies) {
+  for (const auto& b : cfg.bodies) {
     BodyEstimate e{b.name, 0.0, true};
     Aabb c;
     c.min.fill(INFINITY);
@@ -146,8 +135,13 @@ SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOption
     (b.kind == config::BodyKind::Deformable ? s.deformable_particles : s.rigid_particles) += e.particles;
     s.bodies.push_back(e);
   }
+  return centres;
+}
 
-  // Bonds among all deformable particles (one PD model), and adhesive bonds to the anchors of every wall.
+// Bonds among all deformable particles (one PD model), and adhesive bonds to the anchors of every wall.
+void count_bonds(const config::RunConfig& cfg, const std::vector<const ShapeSpec*>& deformable,
+                 const std::vector<std::vector<Offset>>& stencils, const EstimateOptions& opt, SceneEstimate& s) {
+  const double d = cfg.particles.spacing;
   const std::vector<Offset> family = family_offsets(cfg.particles.horizon_ratio);
   s.family_size = static_cast<double>(family.size());
   auto deformable_at = [&](const Vec3& q) {
@@ -155,9 +149,6 @@ SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOption
     for (const ShapeSpec* sh : deformable) n += config::contains(*sh, q) ? 1.0 : 0.0;
     return n;
   };
-  const bool walls = !deformable.empty();
-  std::vector<std::vector<Offset>> stencils;
-  for (const auto& w : cfg.walls) stencils.push_back(wall_stencil(w.thickness / d));
   for (const ShapeSpec* sh : deformable) {
     const double budget = opt.family_points / std::max<double>(1.0, static_cast<double>(family.size()));
     bool exact = true;
@@ -167,7 +158,7 @@ SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOption
       for (const Offset& o : family) n += deformable_at(shifted(p, o, d));
       return n;
     });
-    if (walls && !cfg.walls.empty()) {
+    if (!cfg.walls.empty()) {
       s.adhesive_bonds += walk_sum(config::bounding_box(*sh), d, budget, exact, [&](const Vec3& p) {
         if (!config::contains(*sh, p)) return 0.0;
         double n = 0;
@@ -182,23 +173,28 @@ SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOption
     }
     s.exact = s.exact && exact;
   }
-  if (walls) {
-    for (std::size_t w = 0; w < cfg.walls.size(); ++w) {
-      const config::WallSpec& wall = cfg.walls[w];
-      const Aabb box = anchor_box(wall);
-      const double budget = opt.family_points / std::max<double>(1.0, static_cast<double>(stencils[w].size()));
-      s.anchors += walk_sum(box, d, budget, s.exact, [&](const Vec3& q) {
-        return is_anchor(wall, stencils[w], d, q, false) ? 1.0 : 0.0;
-      });
-      const LatticeWalk lw = config::lattice_walk(box, d, 1.0);
-      const double reach = std::floor(wall.thickness / d + 1e-9);
-      if (!lw.empty()) s.anchor_scan_points += (lw.n[0] + 2 * reach) * (lw.n[1] + 2 * reach) * (lw.n[2] + 2 * reach);
-    }
-  }
+}
 
-  // pMesh voxels: lattice points of the active boxes (particle cuboids grown by the margin, and by half a
-  // cell: the exchanged cells are whole cells overlapping a box) that lie in the fluid: inside the domain's
-  // box when known, and wholly inside a wall's fluid region when there are walls.
+void count_anchors(const config::RunConfig& cfg, const std::vector<std::vector<Offset>>& stencils,
+                   const EstimateOptions& opt, SceneEstimate& s) {
+  const double d = cfg.particles.spacing;
+  for (std::size_t w = 0; w < cfg.walls.size(); ++w) {
+    const config::WallSpec& wall = cfg.walls[w];
+    const Aabb box = anchor_box(wall);
+    const double budget = opt.family_points / std::max<double>(1.0, static_cast<double>(stencils[w].size()));
+    s.anchors += walk_sum(box, d, budget, s.exact, [&](const Vec3& q) { return is_anchor(wall, stencils[w], d, q, false) ? 1.0 : 0.0; });
+    const LatticeWalk lw = config::lattice_walk(box, d, 1.0);
+    const double reach = std::floor(wall.thickness / d + 1e-9);
+    if (!lw.empty()) s.anchor_scan_points += (lw.n[0] + 2 * reach) * (lw.n[1] + 2 * reach) * (lw.n[2] + 2 * reach);
+  }
+}
+
+// pMesh voxels: lattice points of the active boxes (particle cuboids grown by the margin, and by half a cell: the
+// exchanged cells are whole cells overlapping a box) that lie in the fluid: inside the domain's box when known,
+// and wholly inside a wall's fluid region when there are walls.
+void count_voxels(const config::RunConfig& cfg, const std::vector<Aabb>& centres, const EstimateOptions& opt,
+                  SceneEstimate& s) {
+  const double d = cfg.particles.spacing;
   const double h = opt.cell_size > 0 ? opt.cell_size : d;
   const double grow = 0.5 * d + cfg.coupling.active_margin + 0.5 * h;
   std::vector<Aabb> active;
@@ -227,6 +223,28 @@ SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOption
     });
   }
   s.cells = s.voxels * std::pow(d / h, 3);
+}
+
+}  // namespace
+
+SceneEstimate estimate_scene(const config::RunConfig& full, const EstimateOptions& opt) {
+  // Walls given by mesh patches need the mesh's faces: their anchors are not estimated here (see patch_walls).
+  config::RunConfig cfg = full;
+  cfg.walls.clear();
+  for (const auto& w : full.walls)
+    if (w.fluid_region) cfg.walls.push_back(w);
+  SceneEstimate s;
+  for (const auto& w : full.walls)
+    if (!w.fluid_region) s.patch_walls.push_back(w.name);
+  std::vector<const ShapeSpec*> deformable;
+  for (const auto& b : cfg.bodies)
+    if (b.kind == config::BodyKind::Deformable) deformable.push_back(&b.shape);
+  const std::vector<Aabb> centres = count_particles(cfg, opt, s);
+  std::vector<std::vector<Offset>> stencils;
+  for (const auto& w : cfg.walls) stencils.push_back(wall_stencil(w.thickness / cfg.particles.spacing));
+  count_bonds(cfg, deformable, stencils, opt, s);
+  if (!deformable.empty()) count_anchors(cfg, stencils, opt, s);  // the engine ignores walls without one
+  count_voxels(cfg, centres, opt, s);
   return s;
 }
 
