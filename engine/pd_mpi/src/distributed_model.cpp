@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <stdexcept>
 
@@ -16,31 +17,9 @@ DistributedModel::DistributedModel(MPI_Comm comm, const std::vector<double>& x, 
   nglobal_ = x.size() / 3;
   if (!volumes.empty() && volumes.size() != nglobal_)
     throw std::invalid_argument("pd_mpi::DistributedModel: volumes must hold one value per particle");
-  if (axis < 0) {  // longest extent
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (std::size_t g = 0; g < nglobal_; ++g)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], x[3 * g + k]);
-        hi[k] = std::max(hi[k], x[3 * g + k]);
-      }
-    axis = 0;
-    for (int k = 1; k < 3; ++k)
-      if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
-  }
-  // Ownership: equal-count slabs along the axis (ties by global id).
-  std::vector<std::size_t> order(nglobal_);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return x[3 * a + axis] < x[3 * b + axis] || (x[3 * a + axis] == x[3 * b + axis] && a < b);
-  });
-  owner_.assign(nglobal_, 0);
-  std::vector<double> slo(size_, 1e300), shi(size_, -1e300);
-  for (std::size_t p = 0; p < nglobal_; ++p) {
-    const int r = static_cast<int>((p * static_cast<std::size_t>(size_)) / std::max<std::size_t>(nglobal_, 1));
-    owner_[order[p]] = r;
-    slo[r] = std::min(slo[r], x[3 * order[p] + axis]);
-    shi[r] = std::max(shi[r], x[3 * order[p] + axis]);
-  }
+  if (axis < 0) axis = longest_axis(x);
+  std::vector<double> slo, shi;
+  assign_slabs(x, axis, slo, shi);
   // Local set of rank r: owned + every particle within 2 delta along the axis, in global-id order.
   const double reach = 2.0 * opt.horizon_factor * opt.dp * (1.0 + 1e-12);
   auto in_local = [&](std::size_t g, int r) {
@@ -60,7 +39,44 @@ DistributedModel::DistributedModel(MPI_Comm comm, const std::vector<double>& x, 
     }
   nowned_ = static_cast<std::size_t>(std::count(owned_.begin(), owned_.end(), 1));
   model_ = std::make_unique<pd::Model>(std::move(xl), opt, material, std::move(vl));
-  // Exchange lists, grouped by peer and ordered by global id on both sides.
+  build_exchange_lists(in_local, local_of);
+}
+
+int DistributedModel::longest_axis(const std::vector<double>& x) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (std::size_t g = 0; g + 3 <= x.size(); g += 3)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], x[g + k]);
+      hi[k] = std::max(hi[k], x[g + k]);
+    }
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+  return axis;
+}
+
+// Ownership: equal-count slabs along the axis (ties by global id); each rank's extent along it.
+void DistributedModel::assign_slabs(const std::vector<double>& x, int axis, std::vector<double>& slo,
+                                    std::vector<double>& shi) {
+  std::vector<std::size_t> order(nglobal_);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return x[3 * a + axis] < x[3 * b + axis] || (x[3 * a + axis] == x[3 * b + axis] && a < b);
+  });
+  owner_.assign(nglobal_, 0);
+  slo.assign(size_, 1e300);
+  shi.assign(size_, -1e300);
+  for (std::size_t p = 0; p < nglobal_; ++p) {
+    const int r = static_cast<int>((p * static_cast<std::size_t>(size_)) / std::max<std::size_t>(nglobal_, 1));
+    owner_[order[p]] = r;
+    slo[r] = std::min(slo[r], x[3 * order[p] + axis]);
+    shi[r] = std::max(shi[r], x[3 * order[p] + axis]);
+  }
+}
+
+// Exchange lists, grouped by peer and ordered by global id on both sides.
+void DistributedModel::build_exchange_lists(const std::function<bool(std::size_t, int)>& in_local,
+                                            const std::vector<std::int64_t>& local_of) {
   scount_.assign(size_, 0);
   rcount_.assign(size_, 0);
   for (int r = 0; r < size_; ++r) {
@@ -194,21 +210,21 @@ std::vector<double> gather_concat(MPI_Comm comm, const std::vector<double>& loca
   return all;
 }
 
-DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
-  const pd::Model& m = *model_;
-  const pd::Model::State st = m.state();
+namespace {
+
+// The owned particles' records, in local order: gid, y v a b (12), [drag u (3), c], nb, nb x (gid, mu), na,
+// na x (anchor, mu^a).
+std::vector<double> pack_owned(const pd::Model& m, const pd::Model::State& st, const std::vector<std::int64_t>& gid,
+                               const std::vector<std::uint8_t>& owned, bool all_drag) {
   const bool drag = !st.drag_c.empty();
-  int any_drag = drag ? 1 : 0, all_drag = 0;
-  MPI_Allreduce(&any_drag, &all_drag, 1, MPI_INT, MPI_MAX, comm_);
-  // Pack the owned particles: gid, 12 (y v a b), [4 drag], nb, nb x (gid, mu), na, na x (anchor, mu^a).
   const auto& off = m.bond_offsets();
   const auto& nbr = m.bond_neighbours();
   const auto& aoff = m.adhesive_offsets();
   const auto& anbr = m.adhesive_neighbours();
   std::vector<double> buf;
   for (std::size_t i = 0; i < m.size(); ++i) {
-    if (!owned_[i]) continue;
-    buf.push_back(static_cast<double>(gid_[i]));
+    if (!owned[i]) continue;
+    buf.push_back(static_cast<double>(gid[i]));
     for (const std::vector<double>* f : {&st.y, &st.v, &st.a, &st.b})
       buf.insert(buf.end(), f->begin() + 3 * i, f->begin() + 3 * i + 3);
     if (all_drag) {
@@ -217,7 +233,7 @@ DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
     }
     buf.push_back(static_cast<double>(off[i + 1] - off[i]));
     for (std::size_t b = off[i]; b < off[i + 1]; ++b) {
-      buf.push_back(static_cast<double>(gid_[static_cast<std::size_t>(nbr[b])]));
+      buf.push_back(static_cast<double>(gid[static_cast<std::size_t>(nbr[b])]));
       buf.push_back(st.bond_factor[b]);
     }
     buf.push_back(static_cast<double>(aoff[i + 1] - aoff[i]));
@@ -226,11 +242,11 @@ DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
       buf.push_back(st.adhesive_factor[b]);
     }
   }
-  const std::vector<double> all = gather_concat(comm_, buf, root);
-  GlobalState g;
-  if (rank_ != root) return g;
-  g.time = m.time();
-  const std::size_t N = nglobal_;
+  return buf;
+}
+
+// Every rank's records (rank order) into the global state, particles and CSR tables in global order.
+void unpack_global(const std::vector<double>& all, std::size_t N, bool all_drag, DistributedModel::GlobalState& g) {
   for (std::vector<double>* f : {&g.y, &g.v, &g.a, &g.b}) f->assign(3 * N, 0.0);
   if (all_drag) {
     g.drag_u.assign(3 * N, 0.0);
@@ -272,6 +288,44 @@ DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
     }
     g.adhesive_offsets[gid + 1] = static_cast<std::int64_t>(g.adhesive_factor.size());
   }
+}
+
+// The saved factor of each local bond, found by the bond's far end among the saved family [lo, hi) of the same
+// particle (the families are stored in the same CSR order, so the search almost always hits at once). Returns
+// the first local bond b in [first, last) the checkpoint does not know, or `last`.
+template <class KeyOf>
+std::size_t restore_factors(const std::vector<std::int64_t>& keys, const std::vector<double>& factors, std::size_t lo,
+                            std::size_t hi, std::size_t first, std::size_t last, KeyOf key_of, std::vector<double>& out) {
+  std::size_t hint = lo;
+  for (std::size_t b = first; b < last; ++b) {
+    const std::int64_t key = key_of(b);
+    std::size_t q = static_cast<std::size_t>(-1);
+    for (std::size_t k = 0, n = hi - lo; k < n; ++k) {
+      const std::size_t c = lo + (hint - lo + k) % n;
+      if (keys[c] == key) {
+        q = c;
+        hint = c + 1 < hi ? c + 1 : lo;
+        break;
+      }
+    }
+    if (q == static_cast<std::size_t>(-1)) return b;
+    out[b] = factors[q];
+  }
+  return last;
+}
+
+}  // namespace
+
+DistributedModel::GlobalState DistributedModel::gather_state(int root) const {
+  const pd::Model& m = *model_;
+  const pd::Model::State st = m.state();
+  int any_drag = st.drag_c.empty() ? 0 : 1, all_drag = 0;
+  MPI_Allreduce(&any_drag, &all_drag, 1, MPI_INT, MPI_MAX, comm_);
+  const std::vector<double> all = gather_concat(comm_, pack_owned(m, st, gid_, owned_, all_drag != 0), root);
+  GlobalState g;
+  if (rank_ != root) return g;
+  g.time = m.time();
+  unpack_global(all, nglobal_, all_drag != 0, g);
   return g;
 }
 
@@ -294,26 +348,8 @@ void DistributedModel::restore_state(const GlobalState& g) {
   const auto& aoff = m.adhesive_offsets();
   const auto& anbr = m.adhesive_neighbours();
   st.time = g.time;
-  if (drag) {
-    st.drag_u.assign(3 * m.size(), 0.0);
-    st.drag_c.assign(m.size(), 0.0);
-  } else {
-    st.drag_u.clear();
-    st.drag_c.clear();
-  }
-  // Looks up the factor of the bond to `key` in the saved family [lo, hi), starting at the hint (the
-  // families are stored in the same CSR order, so the hint is almost always right).
-  auto find = [](const std::vector<std::int64_t>& keys, std::size_t lo, std::size_t hi, std::int64_t key,
-                 std::size_t& hint) -> std::size_t {
-    for (std::size_t k = 0, n = hi - lo; k < n; ++k) {
-      const std::size_t q = lo + (hint - lo + k) % n;
-      if (keys[q] == key) {
-        hint = q + 1 < hi ? q + 1 : lo;
-        return q;
-      }
-    }
-    return static_cast<std::size_t>(-1);
-  };
+  st.drag_u.assign(drag ? 3 * m.size() : 0, 0.0);
+  st.drag_c.assign(drag ? m.size() : 0, 0.0);
   for (std::size_t i = 0; i < m.size(); ++i) {
     const std::size_t gi = static_cast<std::size_t>(gid_[i]);
     for (int k = 0; k < 3; ++k) {
@@ -324,25 +360,20 @@ void DistributedModel::restore_state(const GlobalState& g) {
       if (drag) st.drag_u[3 * i + k] = g.drag_u[3 * gi + k];
     }
     if (drag) st.drag_c[i] = g.drag_c[gi];
-    const std::size_t lo = static_cast<std::size_t>(g.bond_offsets[gi]), hi = static_cast<std::size_t>(g.bond_offsets[gi + 1]);
-    std::size_t hint = lo;
-    for (std::size_t b = off[i]; b < off[i + 1]; ++b) {
-      const std::int64_t key = gid_[static_cast<std::size_t>(nbr[b])];
-      const std::size_t q = lo < hi ? find(g.bond_neighbour, lo, hi, key, hint) : static_cast<std::size_t>(-1);
-      need(q != static_cast<std::size_t>(-1), "particle " + std::to_string(gi) + " has a bond to " +
-                                                   std::to_string(key) + " that the checkpoint does not know "
-                                                   "(different particle set-up?)");
-      st.bond_factor[b] = g.bond_factor[q];
-    }
-    const std::size_t alo = static_cast<std::size_t>(g.adhesive_offsets[gi]), ahi = static_cast<std::size_t>(g.adhesive_offsets[gi + 1]);
-    std::size_t ahint = alo;
-    for (std::size_t b = aoff[i]; b < aoff[i + 1]; ++b) {
-      const std::size_t q = alo < ahi ? find(g.adhesive_anchor, alo, ahi, anbr[b], ahint) : static_cast<std::size_t>(-1);
-      need(q != static_cast<std::size_t>(-1), "particle " + std::to_string(gi) + " has an adhesive bond to anchor " +
-                                                   std::to_string(anbr[b]) + " that the checkpoint does not know "
-                                                   "(different walls?)");
-      st.adhesive_factor[b] = g.adhesive_factor[q];
-    }
+    const auto far_end = [&](std::size_t b) { return gid_[static_cast<std::size_t>(nbr[b])]; };
+    std::size_t bad = restore_factors(g.bond_neighbour, g.bond_factor, static_cast<std::size_t>(g.bond_offsets[gi]),
+                                      static_cast<std::size_t>(g.bond_offsets[gi + 1]), off[i], off[i + 1], far_end,
+                                      st.bond_factor);
+    need(bad == off[i + 1], "particle " + std::to_string(gi) + " has a bond to " +
+                                (bad < off[i + 1] ? std::to_string(far_end(bad)) : std::string()) +
+                                " that the checkpoint does not know (different particle set-up?)");
+    const auto anchor = [&](std::size_t b) { return static_cast<std::int64_t>(anbr[b]); };
+    bad = restore_factors(g.adhesive_anchor, g.adhesive_factor, static_cast<std::size_t>(g.adhesive_offsets[gi]),
+                          static_cast<std::size_t>(g.adhesive_offsets[gi + 1]), aoff[i], aoff[i + 1], anchor,
+                          st.adhesive_factor);
+    need(bad == aoff[i + 1], "particle " + std::to_string(gi) + " has an adhesive bond to anchor " +
+                                 (bad < aoff[i + 1] ? std::to_string(anchor(bad)) : std::string()) +
+                                 " that the checkpoint does not know (different walls?)");
   }
   m.restore(st);
 }

@@ -11,6 +11,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -72,6 +73,10 @@ class DistributedModel {
 
  private:
   void exchange(double* field);  // owners -> ghosts, 3 doubles per particle
+  static int longest_axis(const std::vector<double>& x);
+  void assign_slabs(const std::vector<double>& x, int axis, std::vector<double>& slo, std::vector<double>& shi);
+  void build_exchange_lists(const std::function<bool(std::size_t, int)>& in_local,
+                            const std::vector<std::int64_t>& local_of);
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
