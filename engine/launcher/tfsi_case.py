@@ -9,6 +9,11 @@
                                           only when all edits succeeded; exit 0 when the case then passes check
   tfsi_case.py bounds CASE                the mesh's bounding box (constant/polyMesh/points) as X0,Y0,Z0,X1,Y1,Z1
                                           and its mean cell size (box volume / cells); exit 1 without a mesh
+  tfsi_case.py copy-config SRC DST        copy a run config, with every relative surface `file:` made absolute
+                                          (relative to SRC's folder), so that the copy reads the same files
+  tfsi_case.py patches CASE [CONFIG]      the mesh's boundary patches (name, type, faces) from constant/polyMesh/
+                                          boundary; with CONFIG, every walls[].patches name must be one of its wall
+                                          patches (exit 2 naming the wall, the patch and the mesh's wall patches)
 
 What the coupling needs (docs/coupling-your-case.md): the adapter library in controlDict's libs, the tfsiCoupling
 function object, the tfsiDirectForcing fvOption applied to the velocity in constant/fvOptions, a fixed time step
@@ -344,6 +349,62 @@ def bounds(case):
     return 1
 
 
+def boundary_patches(case):
+    """[(name, type, nFaces)] of constant/polyMesh/boundary, or None without a mesh."""
+    path = os.path.join(case, "constant", "polyMesh", "boundary")
+    if not os.path.isfile(path):
+        return None
+    text = re.sub(r"//.*", "", open(path, errors="replace").read())
+    text = re.sub(r"FoamFile\s*\{[^}]*\}", "", text)
+    out = []
+    for m in re.finditer(r"([A-Za-z0-9_.:\-]+)\s*\{([^{}]*)\}", text):
+        t = re.search(r"\btype\s+(\w+)\s*;", m.group(2))
+        n = re.search(r"\bnFaces\s+(\d+)\s*;", m.group(2))
+        out.append((m.group(1), t.group(1) if t else "?", int(n.group(1)) if n else 0))
+    return out
+
+
+def patches(case, config=None):
+    found = boundary_patches(case)
+    if found is None:
+        print(f"{case}: no constant/polyMesh/boundary (no mesh yet)", file=sys.stderr)
+        return 1
+    walls = [n for n, t, _ in found if t == "wall"]
+    if config is None:
+        for name, kind, faces in found:
+            print(f"{name} {kind} {faces}")
+        return 0
+    import yaml
+    cfg = yaml.safe_load(open(config)) or {}
+    bad = 0
+    for i, w in enumerate(cfg.get("walls") or []):
+        for p in w.get("patches") or []:
+            if p not in walls:
+                kind = next((t for n, t, _ in found if n == p), None)
+                why = f"is a patch of type {kind}, not a wall" if kind else "is not a patch of the mesh"
+                print(f"{config}: walls[{i}].patches: '{p}' {why} (the mesh's wall patches: "
+                      f"{', '.join(walls) if walls else 'none'})", file=sys.stderr)
+                bad += 1
+    return 2 if bad else 0
+
+
+def copy_config(src, dst):
+    """The config with relative `file: PATH` values (surface shapes) made absolute against src's folder; the rest of
+    the text unchanged."""
+    base = os.path.dirname(os.path.abspath(src))
+
+    def absolute(m):
+        path = m.group(3)
+        if os.path.isabs(path):
+            return m.group(0)
+        return m.group(1) + m.group(2) + os.path.normpath(os.path.join(base, path)) + m.group(2)
+    text = open(src).read()
+    text = re.sub(r"(\bfile:\s*)(['\"]?)([^'\"\s,}#]+)\2", absolute, text)
+    with open(dst, "w") as f:
+        f.write(text)
+    return 0
+
+
 def main():
     args = sys.argv[1:]
     if len(args) >= 2 and args[0] == "check":
@@ -355,6 +416,10 @@ def main():
         return convert(args[1])
     if len(args) == 2 and args[0] == "bounds":
         return bounds(args[1])
+    if len(args) == 3 and args[0] == "copy-config":
+        return copy_config(args[1], args[2])
+    if len(args) in (2, 3) and args[0] == "patches":
+        return patches(*args[1:])
     print(__doc__, file=sys.stderr)
     return 2
 

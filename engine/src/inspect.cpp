@@ -1,5 +1,6 @@
 #include "inspect.hpp"
 
+#include "adhesion_calibration.hpp"
 #include "scene_check.hpp"
 
 #include "estimate.hpp"
@@ -26,7 +27,9 @@ config::RunConfig load(const InspectArgs& a) {
   std::ifstream in(a.config, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  return config::parse_run_config(text.str(), (fs::path(a.run_dir) / fs::path(a.config).filename()).string());
+  // Relative surface files stay relative to the config's own folder: tfsi run writes them absolute in its copy.
+  return config::parse_run_config(text.str(), (fs::path(a.run_dir) / fs::path(a.config).filename()).string(),
+                                  fs::absolute(a.config).parent_path().string());
 }
 
 // MemAvailable of /proc/meminfo in bytes; 0 when unknown.
@@ -176,6 +179,7 @@ int check_command(const InspectArgs& a) {
                          : "no spacing fits: the fixed part alone exceeds it");
     return 2;
   }
+  print_adhesion_in_force(cfg, stdout);  // k_a and the interface strength in force
   // Within the limit: build the scene once to report each body (tfsi check's body report, scene_check.hpp).
   std::fputs(format_scene_check(check_scene(cfg)).c_str(), stdout);
   return 0;

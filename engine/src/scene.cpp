@@ -1,5 +1,6 @@
 #include "scene.hpp"
 
+#include "domain_exits.hpp"
 #include "pd_material.hpp"
 #include "wall_anchors.hpp"
 #include "tfsi/geometry/wall_layer.hpp"
@@ -91,25 +92,22 @@ std::vector<double> Scene::anchors_of(const config::WallSpec& w, const FluidBoun
   } catch (const std::exception& e) {
     coupling::abort_job("tfsi engine", where + "cannot tell the fluid side of these faces: " + e.what(), 2);
   }
-  if (!w.region) return a;
-  const geometry::Shape region = config::to_shape(*w.region);
+  // Not in the mouths of the openings (the faces' layer wraps round the inlets' and outlets' rims), and only in the
+  // wall's region when it has one.
+  std::optional<geometry::Shape> region;
+  if (w.region) region = config::to_shape(*w.region);
   std::vector<double> kept;
-  for (std::size_t k = 0; k + 3 <= a.size(); k += 3)
-    if (region.contains(config::Vec3{a[k], a[k + 1], a[k + 2]})) kept.insert(kept.end(), a.begin() + k, a.begin() + k + 3);
+  for (std::size_t k = 0; k + 3 <= a.size(); k += 3) {
+    if (beyond_an_opening(boundary, &a[k], w.thickness)) continue;
+    if (region && !region->contains(config::Vec3{a[k], a[k + 1], a[k + 2]})) continue;
+    kept.insert(kept.end(), a.begin() + static_cast<long>(k), a.begin() + static_cast<long>(k) + 3);
+  }
   return kept;
 }
 
 void Scene::make_pd_model(const std::vector<double>& x_def, const FluidBoundary& boundary) {
-  pd::Options opt;
-  opt.dp = cfg_.particles.spacing;
-  opt.horizon_factor = cfg_.particles.horizon_ratio;
-  opt.damping = cfg_.pd.damping;
-  opt.courant = cfg_.pd.courant;
-  opt.collision_radius_factor = cfg_.pd.collision_radius;
-  opt.contact_damping = cfg_.pd.contact_damping;
-  opt.stability = cfg_.pd.stability;
-  opt.stabilisation_scale = cfg_.pd.stabilisation_scale;
-  pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, opt, pd_material(cfg_.bodies[def_body_[0]].material));
+  pd_ = std::make_unique<pd_mpi::DistributedModel>(app_, x_def, pd_options(cfg_),
+                                                   pd_material(cfg_.bodies[def_body_[0]].material));
   assign_materials();
   anchors_ = make_anchors(x_def, boundary);
   if (!anchors_.empty()) pd_->local().add_anchors(anchors_, std::pow(cfg_.particles.spacing, 3));
@@ -181,14 +179,24 @@ void Scene::tally() {
   const pd::Model& m = pd_->local();
   long counts[2] = {0, 0}, global[2];
   double mass = 0.0;
-  std::vector<long> free_local(cfg_.bodies.size(), 0);
+  const std::size_t nb = cfg_.bodies.size();
+  std::vector<long> free_local(nb, 0), wall_local(nb, 0), wall_global(nb, 0);
   for (std::size_t i = 0; i < m.size(); ++i) {
     if (!pd_->owned()[i]) continue;
+    const std::size_t b = static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])]);
     counts[0] += m.is_prescribed(i) ? 1 : 0;
     counts[1] += m.wall_fraction(i) > 0.0 ? 1 : 0;
+    wall_local[b] += m.wall_fraction(i) > 0.0 ? 1 : 0;
     mass += m.material(i).rho * m.volumes()[i];
-    if (!m.is_prescribed(i)) ++free_local[static_cast<std::size_t>(def_body_[static_cast<std::size_t>(pd_->global_ids()[i])])];
+    if (!m.is_prescribed(i)) ++free_local[b];
   }
+  MPI_Allreduce(wall_local.data(), wall_global.data(), static_cast<int>(nb), MPI_LONG, MPI_SUM, app_);
+  // A deformable, adhering body with no particle within the horizon of an anchor floats free of every wall.
+  for (std::size_t b = 0; b < nb && rank_ == 0 && !anchors_.empty(); ++b)
+    if (cfg_.bodies[b].kind == config::BodyKind::Deformable && cfg_.bodies[b].material.adhesion > 0 && wall_global[b] == 0)
+      std::printf("[tfsi engine] warning: body '%s' adheres to no wall: none of its particles lies within the horizon "
+                  "(%g m) of an anchor; it floats free (move it onto the wall, or check walls[])\n",
+                  cfg_.bodies[b].name.c_str(), cfg_.particles.horizon());
   MPI_Allreduce(counts, global, 2, MPI_LONG, MPI_SUM, app_);
   MPI_Allreduce(&mass, &pd_mass_, 1, MPI_DOUBLE, MPI_SUM, app_);
   free_per_body_.assign(cfg_.bodies.size(), 0);

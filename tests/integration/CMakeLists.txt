@@ -34,6 +34,8 @@ add_test(NAME integration.restart.bitwise
          COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/restart restart --solid-force reaction)
 add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/guards guards)
 add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/bad badconfig)
+add_test(NAME integration.sweep.skeleton
+         COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_skeleton.py ${tfsi} ${work}/sweep)
 get_property(itests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${itests} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 
@@ -92,7 +94,7 @@ set_tests_properties(integration.tobin.through_wall PROPERTIES LABELS integratio
 
 # Issue 18: the launcher as users and schedulers drive it (force safety, option errors, SIGINT / SIGTERM, restart,
 # naming, the memory limit, cases that are not pimpleFoam cases), and the size estimate against the engine's counts.
-foreach(scenario force arguments signals restart naming memory case)
+foreach(scenario force arguments signals restart naming memory case wall_patches surface_paths)
   add_test(NAME integration.launcher.${scenario}
            COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.py --tfsi ${tfsi} --work ${work}/launcher ${scenario})
   set_tests_properties(integration.launcher.${scenario} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
@@ -101,6 +103,18 @@ add_test(NAME integration.estimate.counts
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/estimate_test.py --tfsi ${tfsi} --work ${work}/estimate)
 set_tests_properties(integration.estimate.counts PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 
+# Issue 15, a vessel that no primitive describes (benchmarks/vessel): the curved, stenosed artery's surface written by
+# the script, its gmsh tetrahedral mesh (checkMesh), the clot STL, the case and config (tfsi check), then a 10 ms
+# coupled run: anchors from the mesh's wall patch, no anchor site on a clot particle, every particle in the vessel and
+# the clot still attached (seated). And the snappyHexMesh variant of the same case up to tfsi check. About 1 min.
+add_test(NAME integration.vessel.seated
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/vessel/vessel.py --out ${work}/vessel --t-end 0.01
+                 --output-interval 0.005 --expect seated)
+add_test(NAME integration.vessel.snappy_case
+         COMMAND ${py} ${CMAKE_SOURCE_DIR}/benchmarks/vessel/vessel.py --mesher snappy --out ${work}/vessel_snappy
+                 --check-only)
+set_tests_properties(integration.vessel.seated integration.vessel.snappy_case PROPERTIES LABELS integration
+                     RUN_SERIAL TRUE TIMEOUT 300 ENVIRONMENT "TFSI=${CMAKE_BINARY_DIR}/bin/tfsi")
 # Issue 20: Womersley flow (Wo 4) in a tube whose wall is a static particle cloud on a Cartesian mesh, N = 8 cells
 # per radius, against the analytic solution, and the body-fitted O-grid at the same cell size. Measured: max
 # velocity error 16.9 % of the peak (first order: the no-slip sits at the first solid cell centres, about 0.4 dx

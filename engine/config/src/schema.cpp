@@ -27,6 +27,7 @@ const char* const kNamePattern = "[A-Za-z0-9_.-]+";
 constexpr double kIntMax = 2147483647.0, kIntMin = -2147483648.0;
 
 thread_local std::string g_file;  // file named in errors raised by fail_at
+thread_local std::string g_inputs;  // folder that relative input files (surfaces) are read from; empty: g_file's
 // Surfaces read while validating, taken by the builder: keyed by absolute file and placement.
 thread_local std::map<std::string, std::shared_ptr<const geometry::Surface>> g_surfaces;
 
@@ -51,6 +52,7 @@ void declare_material(const std::function<void(Entry)>& add, const std::string& 
   add(key(section, "damage_break", VT::Number).optional("no damage").gt(1).doc_("Bond stretch s2 at which a bond breaks (14); > damage_onset."));
 
   add(key(section, "adhesion", VT::Number).def("0").ge(0).in("Pa").doc_("Adhesive constant k_a of (46) to the anchors of `walls`; 0: no adhesive bonds, the body only collides with the wall (50)."));
+  add(key(section, "adhesion_strength", VT::Number).optional("adhesion (k_a) as given").gt(0).in("Pa").doc_("Interface strength: the pull-off stress of a flat wall, as pull-off experiments report it; the alternative to `adhesion`. The PD model sets k_a = adhesion_strength / (sigma_n / k_a), with sigma_n / k_a the uniform flat-wall pull-off stress per unit k_a of its lattice (horizon_ratio, pd.influence, adhesion_onset/break; anchors to the horizon's depth): 0.0525 for horizon_ratio 3 and the constant influence, i.e. k_a = 19.05 adhesion_strength. `tfsi check` prints both; `tfsi calibrate adhesion` runs the virtual test (docs/pd.md, 'Interface strength')."));
   add(key(section, "adhesion_onset", VT::Number).def("1.03").gt(1).doc_("Stretch s_1a at which adhesive bonds start to soften (49)."));
   add(key(section, "adhesion_break", VT::Number).def("1.05").gt(1).doc_("Stretch s_2a at which an adhesive bond breaks (49); > adhesion_onset."));
   add(key(section, "collision_stiffness", VT::Number).optional("100 * kappa (the paper's k_b)").gt(0).in("Pa").doc_("Boundary collision constant k_b of (50)."));
@@ -133,7 +135,8 @@ std::vector<Entry> declare() {
   add(key("walls[]", "thickness", VT::Number).optional("the horizon delta").gt(0).in("m").doc_("Thickness of the anchor layer outside the fluid (fluid_region or the patches' faces)."));
   add(key("pd", "max_substeps", VT::Integer).def("100000").ge(1).le(kIntMax).doc_("Run-time guard: more PD sub-steps than this in one fluid step ends the run with a message (a stiffening or runaway body)."));
   add(key("pd", "stability", VT::Number).def("0.25").gt(0).le(4).doc_("Safety factor of the elastic sub-step limit dt <= stability d_p / c_P (c_P: the particle's wave speed from its tangent modulus, reduced for truncated families). 0.25 is conservative; thin bodies whose surface particles have small families run stably at larger values (docs/pd.md, 'Sub-step limit')."));
-  add(key("pd", "stabilisation_scale", VT::Number).def("0.333").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's, which stiffens bending about 2x when the horizon is a large fraction of a body's thickness (PD cantilever 6.0 mm vs Timoshenko 13.8 mm); 1/3, the default, gives the elastic beam of Section 3.5 within 1 % of the references and still suppresses the zero-energy modes (docs/pd.md, 'Stabilisation and bending')."));
+  add(key("pd", "stabilisation_scale", VT::Number).def("0.333").gt(0).le(10).doc_("Factor on the coefficient 9 kappa / (pi delta^4) of the Li et al. stabilisation (11)-(13) (consistent form). 1 is the paper's, which stiffens bending about 2x when the horizon is a large fraction of a body's thickness (PD-only cantilever at 4 particles across: 5.5 mm against the continuum's 12.0 mm); 1/3, the default, gives the elastic beam of Section 3.5 within 1 % of the references, converges in bending (-9.0 / -3.7 / -0.1 % against the continuum at 4 / 8 / 16 particles across) and still suppresses the zero-energy modes (docs/pd.md, 'Stabilisation and bending')."));
+  add(key("pd", "influence", VT::String).def("constant").one_of({"constant", "conical", "gaussian"}).doc_("Influence function w(|xi|) of every bond sum: the shape tensor (9), the deformation gradient (10), the force state (8), the stabilisation (11)-(13) and the adhesion (46). constant: w = 1 (the default); conical: 1 - |xi| / delta; gaussian: exp(-(2 |xi| / delta)^2). Without renormalisation: the correspondence force does not depend on a constant factor in w, the stabilisation and the adhesion scale with it (a flat wall's strength per unit k_a: 0.0525 / 0.0130 / 0.0068 at horizon_ratio 3; docs/pd.md, 'Influence functions'). Honoured by pd::Options through engine::pd_options (tfsi calibrate); the coupled run takes it once its model set-up calls that function."));
   add(key("pd", "collision_radius", VT::Number).def("0.55").gt(0).le(2).doc_("Collision radius r_c of (50) over d_p (the paper: 0.55)."));
   add(key("pd", "contact_damping", VT::Number).def("0").ge(0).le(1).doc_("Damping ratio of the collision springs (50): a normal dashpot 2 zeta sqrt(k rho_s) per unit volume on a particle touching an anchor it holds no adhesive bond to (k: the spring's stiffness), the contact force kept repulsive. 0 (the paper's): elastic contact."));
 
@@ -215,6 +218,12 @@ std::vector<Rule> declare_rules() {
                              "damage_onset and damage_break must be given together");
                    if (a && !(res["damage_onset"].as<double>() < res["damage_break"].as<double>()))
                      fail_at(in["damage_break"], path + ".damage_break", "damage_break must be greater than damage_onset");
+                 }});
+    r.push_back({section, "adhesion and adhesion_strength are alternatives: give at most one.",
+                 [](const YAML::Node& in, const YAML::Node&, const std::string& path) {
+                   if (in["adhesion"] && in["adhesion_strength"])
+                     fail_at(in["adhesion_strength"], path + ".adhesion_strength",
+                             "give adhesion (k_a) or adhesion_strength (a pull-off stress), not both");
                  }});
     r.push_back({section, "adhesion_onset < adhesion_break.",
                  [](const YAML::Node& in, const YAML::Node& res, const std::string& path) {
@@ -333,75 +342,78 @@ double parse_number(const YAML::Node& n, const std::string& path, bool integer) 
 
 YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path);
 
+YAML::Node validate_number(const Entry& e, const YAML::Node& v, const std::string& path) {
+  const double x = parse_number(v, path, e.type == VT::Integer);
+  if (e.range && !in_range(x, *e.range)) fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
+  if (e.type == VT::Integer) return YAML::Node(std::to_string(static_cast<long long>(x)));
+  return YAML::Node(format_number(x));
+}
+
+YAML::Node validate_string(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsScalar()) fail_at(v, path, "expected a string, got " + node_kind(v));
+  const std::string s = v.Scalar();
+  for (const auto& [choice, why] : e.reserved) {
+    if (s == choice) fail_at(v, path, why, join_list(e.choices));
+  }
+  if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), s) == e.choices.end()) {
+    const std::string near = closest(s, e.choices);
+    fail_at(v, path, "unknown value '" + s + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"),
+            join_list(e.choices));
+  }
+  if (!e.pattern.empty() && !std::regex_match(s, std::regex(e.pattern))) {
+    fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+  }
+  return YAML::Node(s);
+}
+
+YAML::Node validate_names(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence()) fail_at(v, path, "expected a list of names, got " + node_kind(v));
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string item = path + "[" + std::to_string(i) + "]";
+    if (!v[i].IsScalar()) fail_at(v[i], item, "expected a name, got " + node_kind(v[i]));
+    if (!e.pattern.empty() && !std::regex_match(v[i].Scalar(), std::regex(e.pattern))) {
+      fail_at(v[i], item, "invalid name '" + v[i].Scalar() + "': use letters, digits, '_', '.' and '-' only", e.pattern);
+    }
+    out.push_back(v[i].Scalar());
+  }
+  out.SetStyle(YAML::EmitterStyle::Flow);
+  return out;
+}
+
+YAML::Node validate_vector(const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence() || v.size() != 3) {
+    const std::string got = v.IsSequence() ? "a sequence of " + std::to_string(v.size()) : node_kind(v);
+    fail_at(v, path, "expected a vector of exactly 3 numbers [x, y, z], got " + got);
+  }
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < 3; ++i) out.push_back(format_number(parse_number(v[i], path + "[" + std::to_string(i) + "]", false)));
+  out.SetStyle(YAML::EmitterStyle::Flow);
+  return out;
+}
+
+YAML::Node validate_list(const Entry& e, const YAML::Node& v, const std::string& path) {
+  if (!v.IsSequence()) fail_at(v, path, "expected a list, got " + node_kind(v));
+  if (v.size() < e.min_items) {
+    fail_at(v, path, "needs at least " + std::to_string(e.min_items) + " entr" + (e.min_items == 1 ? "y" : "ies") +
+                         ", got " + std::to_string(v.size()));
+  }
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back(validate_map(v[i], e.child_section(), path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
 YAML::Node validate_value(const Entry& e, const YAML::Node& v, const std::string& path) {
   switch (e.type) {
     case VT::Integer:
-    case VT::Number: {
-      const double x = parse_number(v, path, e.type == VT::Integer);
-      if (e.range && !in_range(x, *e.range)) {
-        fail_at(v, path, range_requirement(*e.range) + ", got " + v.Scalar(), format_range(*e.range));
-      }
-      if (e.type == VT::Integer) return YAML::Node(std::to_string(static_cast<long long>(x)));
-      return YAML::Node(format_number(x));
-    }
-    case VT::String: {
-      if (!v.IsScalar()) fail_at(v, path, "expected a string, got " + node_kind(v));
-      const std::string s = v.Scalar();
-      for (const auto& [choice, why] : e.reserved) {
-        if (s == choice) fail_at(v, path, why, join_list(e.choices));
-      }
-      if (!e.choices.empty() && std::find(e.choices.begin(), e.choices.end(), s) == e.choices.end()) {
-        const std::string near = closest(s, e.choices);
-        fail_at(v, path, "unknown value '" + s + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"),
-                join_list(e.choices));
-      }
-      if (!e.pattern.empty() && !std::regex_match(s, std::regex(e.pattern))) {
-        fail_at(v, path, "invalid name '" + s + "': use letters, digits, '_', '.' and '-' only", e.pattern);
-      }
-      return YAML::Node(s);
-    }
-    case VT::StringList: {
-      if (!v.IsSequence()) fail_at(v, path, "expected a list of names, got " + node_kind(v));
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        const std::string item = path + "[" + std::to_string(i) + "]";
-        if (!v[i].IsScalar()) fail_at(v[i], item, "expected a name, got " + node_kind(v[i]));
-        if (!e.pattern.empty() && !std::regex_match(v[i].Scalar(), std::regex(e.pattern))) {
-          fail_at(v[i], item, "invalid name '" + v[i].Scalar() + "': use letters, digits, '_', '.' and '-' only", e.pattern);
-        }
-        out.push_back(v[i].Scalar());
-      }
-      out.SetStyle(YAML::EmitterStyle::Flow);
-      return out;
-    }
-    case VT::Vector3: {
-      if (!v.IsSequence() || v.size() != 3) {
-        const std::string got = v.IsSequence() ? "a sequence of " + std::to_string(v.size()) : node_kind(v);
-        fail_at(v, path, "expected a vector of exactly 3 numbers [x, y, z], got " + got);
-      }
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < 3; ++i) {
-        out.push_back(format_number(parse_number(v[i], path + "[" + std::to_string(i) + "]", false)));
-      }
-      out.SetStyle(YAML::EmitterStyle::Flow);
-      return out;
-    }
+    case VT::Number: return validate_number(e, v, path);
+    case VT::String: return validate_string(e, v, path);
+    case VT::StringList: return validate_names(e, v, path);
+    case VT::Vector3: return validate_vector(v, path);
     case VT::Map:
-    case VT::Shape:
-      return validate_map(v, e.child_section(), path);
+    case VT::Shape: return validate_map(v, e.child_section(), path);
     case VT::MapList:
-    case VT::ShapeList: {
-      if (!v.IsSequence()) fail_at(v, path, "expected a list, got " + node_kind(v));
-      if (v.size() < e.min_items) {
-        fail_at(v, path, "needs at least " + std::to_string(e.min_items) + " entr" + (e.min_items == 1 ? "y" : "ies") +
-                             ", got " + std::to_string(v.size()));
-      }
-      YAML::Node out(YAML::NodeType::Sequence);
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        out.push_back(validate_map(v[i], e.child_section(), path + "[" + std::to_string(i) + "]"));
-      }
-      return out;
-    }
+    case VT::ShapeList: return validate_list(e, v, path);
   }
   return {};
 }
@@ -414,18 +426,11 @@ bool condition_holds(const Condition& c, const YAML::Node& resolved) {
 
 std::string section_title(const std::string& section) { return section.empty() ? "the top level" : section; }
 
-YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path) {
-  std::vector<const Entry*> decl;
-  std::vector<std::string> names;
-  for (const auto& e : entries()) {
-    if (e.section == section) { decl.push_back(&e); names.push_back(e.name); }
-  }
+// The keys of a map, each a plain, declared name given once: name -> (key node, value node).
+std::map<std::string, std::pair<YAML::Node, YAML::Node>> given_keys(const YAML::Node& node, const std::string& section,
+                                                                     const std::string& path,
+                                                                     const std::vector<std::string>& names) {
   const std::string here = path.empty() ? "(root)" : path;
-  if (!node.IsMap()) {
-    fail_at(node, here, "expected a map, got " + node_kind(node), join_list(names));
-  }
-
-  // Keys given: scalar, known, each once.
   std::map<std::string, std::pair<YAML::Node, YAML::Node>> given;
   for (const auto& kv : node) {
     const YAML::Node k = kv.first;
@@ -449,6 +454,22 @@ YAML::Node validate_map(const YAML::Node& node, const std::string& section, cons
     if (given.count(name)) fail_at(k, join(path, name), "duplicate key '" + name + "'");
     given.emplace(name, std::make_pair(k, kv.second));
   }
+
+  return given;
+}
+
+YAML::Node validate_map(const YAML::Node& node, const std::string& section, const std::string& path) {
+  std::vector<const Entry*> decl;
+  std::vector<std::string> names;
+  for (const auto& e : entries()) {
+    if (e.section == section) { decl.push_back(&e); names.push_back(e.name); }
+  }
+  const std::string here = path.empty() ? "(root)" : path;
+  if (!node.IsMap()) {
+    fail_at(node, here, "expected a map, got " + node_kind(node), join_list(names));
+  }
+
+  const std::map<std::string, std::pair<YAML::Node, YAML::Node>> given = given_keys(node, section, path, names);
 
   YAML::Node out(YAML::NodeType::Map);
   auto handle = [&](const Entry& e) {
@@ -523,7 +544,8 @@ void fail_at(const YAML::Node& node, const std::string& key, const std::string& 
 
 std::string surface_file(const YAML::Node& shape) {
   const std::filesystem::path f = shape["file"].as<std::string>();
-  const std::filesystem::path dir = std::filesystem::absolute(std::filesystem::path(g_file)).parent_path();
+  const std::filesystem::path dir = std::filesystem::absolute(
+      g_inputs.empty() ? std::filesystem::path(g_file).parent_path() : std::filesystem::path(g_inputs));
   return (f.is_absolute() ? f : dir / f).lexically_normal().string();
 }
 
@@ -549,8 +571,9 @@ std::shared_ptr<const geometry::Surface> surface_of(const YAML::Node& shape) {
 
 void forget_surfaces() { g_surfaces.clear(); }
 
-YAML::Node validate(const YAML::Node& root, const std::string& file) {
+YAML::Node validate(const YAML::Node& root, const std::string& file, const std::string& inputs_dir) {
   g_file = file;
+  g_inputs = inputs_dir;
   g_surfaces.clear();
   if (!root.IsDefined() || root.IsNull()) {
     throw ConfigError(file, 1, 1, "(root)", "the file is empty; expected a map with at least version, fluid, particles and bodies");
