@@ -57,6 +57,7 @@ OMEGA = 2 * math.pi / PERIOD
 P_SOLVER = "pcg"    # --p-solver (GAMG did not reach 1e-10 on the immersed case within 1000 cycles)
 TOL = 1e-10         # --tolerance, of U
 P_TOL = 1e-9        # of p
+NON_ORTHOGONAL = {True: 0, False: 1}   # non-orthogonal correctors: immersed (Cartesian box), body-fitted (O-grid)
 
 
 # ------------------------------------------------------------------------------------------------ analytic
@@ -128,6 +129,8 @@ laplacianSchemes { default Gauss linear corrected; }
 interpolationSchemes { default linear; }
 snGradSchemes { default corrected; }
 """)
+    # The O-grid's core corners are non-orthogonal: without a non-orthogonal corrector a cross flow grew there from the
+    # first steps at N = 32 (Courant number 0.25) until the run blew up at 0.06 s. The Cartesian mesh needs none.
     # Multigrid for U as well: at N = 64 the viscous number nu dt / dx^2 is about 20 and symGaussSeidel took 200-400
     # sweeps per component and step. The tolerance is tight because OpenFOAM normalises the residual with the whole
     # matrix, whose solid rows carry the forcing's 1e6 A_P: at 1e-8 the immersed N = 8 run's flow-rate amplitude
@@ -139,8 +142,8 @@ solvers
     pFinal { $p; relTol 0; }
     "(U|UFinal)" { solver GAMG; smoother GaussSeidel; nCellsInCoarsestLevel 50; tolerance %g; relTol 0; }
 }
-PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""" % (fc.P_SOLVERS[P_SOLVER], P_TOL, TOL))
+PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors %d; pRefCell 0; pRefValue 0; }
+""" % (fc.P_SOLVERS[P_SOLVER], P_TOL, TOL, NON_ORTHOGONAL[coupled]))
     tfsi_libs = 'libs ("libtfsiFoamAdapter.so");' if coupled else ""
     tfsi_fo = 'tfsi { type tfsiCoupling; libs ("libtfsiFoamAdapter.so"); }' if coupled else ""
     write_interval = PERIOD / N_PHASES
@@ -359,6 +362,11 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, r
     # Finer than N = 32 the time step falls with the cell size: at N = 64 with 200 steps per cycle a cross flow grew
     # from round-off after 1.7 s (Courant number 16) in the immersed run.
     steps = steps * max(1, n // 32)
+    # The body-fitted O-grid needs an axial Courant number below about 1 (at N = 16 with 200 steps per cycle, about
+    # 1.6, a cross flow grew from the core's non-orthogonal corners and the run blew up at 0.78 s): its steps grow
+    # with N from N = 8 on.
+    if kind == "bodyfitted":
+        steps = steps * max(1, n // 8)
     name = f"wom_wo{wo:g}_{'ib' if kind == 'immersed' else 'bf'}_n{n}"
     if kind == "immersed" and offset:
         name += f"_off{offset:g}".replace(".", "p")
@@ -369,6 +377,8 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, r
     record = os.path.join(run_dir, "womersley_run.json")
     setup = dict(wo=wo, n=n, kind=kind, cycles=cycles, steps=steps, nx=NX, offset=offset, dp_ratio=dp_ratio,
                  p_solver=P_SOLVER, tolerance=TOL)
+    if kind == "bodyfitted":
+        setup["non_orthogonal_correctors"] = NON_ORTHOGONAL[False]
     if reuse and os.path.exists(record) and json.load(open(record))["setup"] == setup:
         rec = json.load(open(record))
         r = evaluate(os.path.join(run_dir, "case"), w, np.array(rec["centres"]), cycles * PERIOD, rec["L"])
@@ -483,7 +493,8 @@ def plot(rows, path):
         ax.plot(tt, (w.q0 + np.real(w.q1 * np.exp(1j * OMEGA * tt))) * 6e7, "k-", lw=1.5, label="Womersley")
         for k, r in enumerate([r for lst in series.values() for r in lst]):
             s = r["tq"] > r["tq"][-1] - PERIOD
-            ax.plot(r["tq"][s] % PERIOD, r["q"][s] * 6e7, "-" if r["kind"] == "immersed" else "--", color=f"C{k}",
+            # the last cycle ends at t_end = cycles T: t - (t_end - T) is the phase (t mod T would wrap its last point)
+            ax.plot(r["tq"][s] - (r["tq"][-1] - PERIOD), r["q"][s] * 6e7, "-" if r["kind"] == "immersed" else "--", color=f"C{k}",
                     lw=0.9, label=f"{series_name(r)} N={r['n']}")
         ax2 = ax.twinx()
         ax2.plot(tt, w.force(tt), color="0.6", lw=0.8, ls=":")
