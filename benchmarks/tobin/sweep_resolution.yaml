@@ -1,7 +1,7 @@
 # tfsi sweep spec: the resolution study of Q_det (issue 16) in the strength reading (adhesion_strength = k_a / 187),
 # the Tobin ramp (51), matched particle spacing / cells per quarter circumference / axial cell size.
 #   build/bin/tfsi sweep benchmarks/tobin/sweep_resolution.yaml --jobs 1
-# Cost on 2 cores: about 3 / 30 / 90 minutes per k_a at d_p 0.8 / 0.5 / 0.4 mm (not run in issue 16).
+# Cost on 2 cores, 60 kPa: 3 / 10 / 56 (beside another run) minutes at d_p 0.8 / 0.5 / 0.4 mm (docs/validation.md, strength reading).
 out: ../../build/benchmarks/tobin/sweep_resolution
 jobs: 1
 runner:

@@ -197,8 +197,9 @@ def cyclic_patches(left_faces, right_faces):
 def axial_cells(n):
     """Length of a cell along the axis in cross-section cells: 1 up to N = 16, then N / 16 (axial cells of R / 16),
     so that the axial Courant number stays about 1.4 at 200 steps per cycle: with N / R^-1 cells of R / 64 and a
-    Courant number of 5 the body-fitted run blew up (cross flow from the O-grid's non-orthogonality)."""
-    return max(1, round(n / 16))
+    Courant number of 5 the body-fitted run blew up (cross flow from the O-grid's non-orthogonality). At most 4:
+    the immersed N = 80 run with cells 5 dx long (and 400 steps per cycle) grew a cross flow (Courant number 28)."""
+    return min(4, max(1, round(n / 16)))
 
 
 def box_mesh(case, n):
@@ -361,7 +362,7 @@ def run_one(out, wo, n, kind, cycles, steps, np_fluid, offset=0.0, dp_ratio=1, r
     w = Womersley(wo)
     # Finer than N = 32 the time step falls with the cell size: at N = 64 with 200 steps per cycle a cross flow grew
     # from round-off after 1.7 s (Courant number 16) in the immersed run.
-    steps = steps * max(1, n // 32)
+    steps = round(steps * max(1.0, n / 32))
     # The body-fitted O-grid needs an axial Courant number below about 1 (at N = 16 with 200 steps per cycle, about
     # 1.6, a cross flow grew from the core's non-orthogonal corners and the run blew up at 0.78 s): its steps grow
     # with N from N = 8 on.
