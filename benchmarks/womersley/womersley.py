@@ -3,7 +3,7 @@
 on a Cartesian mesh, against the analytic solution, with a body-fitted tube as the sharp-wall reference.
 
 The tube (radius R = 10 mm, axis x) is periodic along x (cyclic ends, --nx 2 cells long, each R / N long up to
-N = 16 and R / 16 beyond: the flow does not depend on x). It is driven by a uniform body force, the pressure gradient -1/rho dp/dx = K0 + K1 cos(omega t) with period
+N = 16, R / 16 up to N = 64 and 4 R / N beyond: the flow does not depend on x). It is driven by a uniform body force, the pressure gradient -1/rho dp/dx = K0 + K1 cos(omega t) with period
 T = 1 s, applied with OpenFOAM's own tabulatedAccelerationSource fvOption (a table of the acceleration of the frame,
 a = -K(t) x). K0 makes a Poiseuille centreline velocity U0 = 0.1 m/s and K1 a Womersley centreline amplitude of
 U0 as well, so the velocity ranges from about 0 to 2 U0 with reversal near the wall. nu = omega R^2 / Wo^2.
