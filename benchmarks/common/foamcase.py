@@ -44,16 +44,16 @@ P_SOLVERS = {
 }
 
 
-def write_common(case, nu, with_decompose=True, p_solver="pcg"):
-    """fvSchemes, fvSolution (PIMPLE), transport, laminar turbulence, the tfsi fvOption."""
+def write_common(case, nu, with_decompose=True, p_solver="pcg", ddt="Euler"):
+    """fvSchemes (time scheme `ddt`), fvSolution (PIMPLE), transport, laminar turbulence, the tfsi fvOption."""
     write(f"{case}/system/fvSchemes", HEADER % ("dictionary", "fvSchemes") + """
-ddtSchemes { default Euler; }
+ddtSchemes { default %s; }
 gradSchemes { default Gauss linear; }
 divSchemes { default none; div(phi,U) Gauss linear; div((nuEff*dev2(T(grad(U))))) Gauss linear; }
 laplacianSchemes { default Gauss linear corrected; }
 interpolationSchemes { default linear; }
 snGradSchemes { default corrected; }
-""")
+""" % ddt)
     write(f"{case}/system/fvSolution", HEADER % ("dictionary", "fvSolution") + """
 solvers
 {
@@ -72,6 +72,25 @@ PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogona
           "simulationType laminar;\n")
     write(f"{case}/constant/fvOptions", HEADER % ("dictionary", "fvOptions") +
           'tfsiForcing { type tfsiDirectForcing; libs ("libtfsiFoamAdapter.so"); fields (U); }\n')
+
+
+def write_flow_rate_fields(case, table):
+    """0/U and 0/p of a vessel with patches inlet, outlet and wall: the inlet's volumetric flow rate from `table`,
+    (t [s], phi [m^3/s]) points (OpenFOAM's flowRateInletVelocity), p = 0 at the outlet, no-slip wall."""
+    rows = " ".join(f"({t:.6g} {q:.8g})" for t, q in table)
+    write(f"{case}/0/U", HEADER % ("volVectorField", "U") + f"""
+dimensions [0 1 -1 0 0 0 0]; internalField uniform (0 0 0);
+boundaryField
+{{
+    inlet {{ type flowRateInletVelocity; volumetricFlowRate table ( {rows} ); value uniform (0 0 0); }}
+    outlet {{ type inletOutlet; inletValue uniform (0 0 0); value uniform (0 0 0); }}
+    wall {{ type noSlip; }}
+}}
+""")
+    write(f"{case}/0/p", HEADER % ("volScalarField", "p") + """
+dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
+boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uniform 0; } wall { type zeroGradient; } }
+""")
 
 
 def control_dict(case, t_end, dt, write_control, write_interval, extra_functions=""):

@@ -257,20 +257,7 @@ solvers
 }
 PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 1; pRefCell 0; pRefValue 0; }
 """)
-    rows = " ".join(f"({t:.6g} {q:.8g})" for t, q in table)
-    fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + f"""
-dimensions [0 1 -1 0 0 0 0]; internalField uniform (0 0 0);
-boundaryField
-{{
-    inlet {{ type flowRateInletVelocity; volumetricFlowRate table ( {rows} ); value uniform (0 0 0); }}
-    outlet {{ type inletOutlet; inletValue uniform (0 0 0); value uniform (0 0 0); }}
-    wall {{ type noSlip; }}
-}}
-""")
-    fc.write(f"{case}/0/p", fc.HEADER % ("volScalarField", "p") + """
-dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
-boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uniform 0; } wall { type zeroGradient; } }
-""")
+    fc.write_flow_rate_fields(case, table)
     return info
 
 

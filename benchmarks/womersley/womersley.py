@@ -117,18 +117,10 @@ def fv_options(case, coupled):
 
 
 def common(case, w, t_end, dt, coupled):
-    fc.write_common(case, f"{w.nu:.10g}", with_decompose=False, p_solver=P_SOLVER)
+    # backward in time: the temporal error (omega dt)^2 stays far below the spatial one at 200 steps per cycle
+    fc.write_common(case, f"{w.nu:.10g}", with_decompose=False, p_solver=P_SOLVER, ddt="backward")
     fv_options(case, coupled)
     accel_table(case, w, t_end, dt)
-    # backward in time: the temporal error (omega dt)^2 stays far below the spatial one at 200 steps per cycle
-    write(f"{case}/system/fvSchemes", HEADER % ("dictionary", "fvSchemes") + """
-ddtSchemes { default backward; }
-gradSchemes { default Gauss linear; }
-divSchemes { default none; div(phi,U) Gauss linear; div((nuEff*dev2(T(grad(U))))) Gauss linear; }
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
     # The O-grid's core corners are non-orthogonal: without a non-orthogonal corrector a cross flow grew there from the
     # first steps at N = 32 (Courant number 0.25) until the run blew up at 0.06 s. The Cartesian mesh needs none.
     # Multigrid for U as well: at N = 64 the viscous number nu dt / dx^2 is about 20 and symGaussSeidel took 200-400
