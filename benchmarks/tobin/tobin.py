@@ -247,12 +247,15 @@ interpolationSchemes {{ default linear; }}
 snGradSchemes {{ default limited corrected 0.5; }}
 wallDist {{ method meshWave; }}
 """)
+    # The linear solvers: the fastest measured at the paper's 677,120 cells, to the same tolerances
+    # (benchmarks/performance/solvers.py, docs/performance.md): GAMG with the DIC smoother for p (0.55x the time of
+    # PCG, 0.37x of GAMG with GaussSeidel) and PBiCGStab for U.
     fc.write(f"{case}/system/fvSolution", fc.HEADER % ("dictionary", "fvSolution") + """
 solvers
 {
-    p { solver GAMG; smoother GaussSeidel; tolerance 1e-7; relTol 0.01; }
+    p { solver GAMG; smoother DIC; nPreSweeps 1; nPostSweeps 2; tolerance 1e-7; relTol 0.01; }
     pFinal { $p; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
+    "(U|UFinal)" { solver PBiCGStab; preconditioner DILU; tolerance 1e-9; relTol 0; }
     "(k|omega)(|Final)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
 }
 PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 1; pRefCell 0; pRefValue 0; }
@@ -279,6 +282,7 @@ PAPER_KA_PER_STRENGTH = 187.0
 def make_config(path, name, dp, ka, output_interval, stability, hetero=False, solid_force="auto",
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
                 relaxation=None, internal_fluid=None, stop_when="end_time", wall_patches=False, clot_stl=None,
+                reaction_time=None,
                 reading="ka", influence=None, rho=RHO):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
@@ -290,6 +294,8 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
     adh = f"adhesion: {ka}" if reading == "ka" else f"adhesion_strength: {ka / PAPER_KA_PER_STRENGTH:.6g}"
     cdamp = "" if contact_damping is None else f", contact_damping: {contact_damping}"
     relax = "" if relaxation is None else f", reaction_relaxation: {relaxation}"
+    if reaction_time is not None:
+        relax += f", reaction_time: {reaction_time}"
     relax += "" if internal_fluid is None else f", internal_fluid: {internal_fluid}"
     # Anchor layer thickness (default: the horizon, 3 layers); the paper's Fig. 10(a) may show a single layer.
     thick = "" if anchor_layers is None else f"    thickness: {anchor_layers * dp * 1.0001:.6g}\n"
@@ -517,6 +523,8 @@ def run_one(a, ka, flow):
         tag += f"_{a.fluid}"
     if a.turbulence != "laminar":
         tag += f"_{a.turbulence}"
+    if a.reaction_time is not None:
+        tag += f"_rt{a.reaction_time:g}".replace(".", "p")
     if a.les_schemes:
         tag += "_lust"
     if a.adhesion_reading != "ka":
@@ -536,7 +544,7 @@ def run_one(a, ka, flow):
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
-                relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when,
+                relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when, reaction_time=a.reaction_time,
                 wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None,
                 reading=a.adhesion_reading, influence=a.influence, rho=fluid_rho(a.fluid))
     run_dir = a.out if a.demo else os.path.join(a.out, name)
@@ -731,6 +739,9 @@ def main():
     ap.add_argument("--gmax", type=float, default=None,
                     help="gMax of the forcing fvOption (default: 0.9 with the reaction force, 1 - 1e-6 with slip)")
     ap.add_argument("--damping", type=float, default=0.0, help="pd.damping theta [1/s] (the paper's gamma = theta dt / 2)")
+    ap.add_argument("--reaction-time", type=float, default=None,
+                    help="coupling.reaction_time: relax the reaction force with this time constant [s] instead of a "
+                         "weight per step (a lag independent of dt; docs/performance.md)")
     ap.add_argument("--relaxation", type=float, nargs="+", default=None,
                     help="coupling.reaction_relaxation w of the reaction force, one run per value (default: the "
                          "engine's, 0.1)")
@@ -759,7 +770,7 @@ def main():
                     help="run.stop_when: bodies_left ends a run once the clot has left through the outlet")
     ap.add_argument("--demo", action="store_true",
                     help="the main job (README): the coarse clot at 5 L/min with k_a = DEMO_KA, run into --out itself")
-    ap.add_argument("--paper", action="store_true", help="the paper's resolution: d_p = 0.2 mm, n = 40, dt = 5e-5")
+    ap.add_argument("--paper", action="store_true", help="the paper's resolution: d_p = 0.2 mm, n = 40, dt = 5e-5 (unless --dt)")
     ap.add_argument("--write-only", action="store_true", help="write the case and config, do not run")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "tobin"))
     ap.add_argument("--plot", default="", help="PNG prefix")
@@ -769,7 +780,7 @@ def main():
                          "particle stayed inside the tube and the clot moved downstream")
     a = ap.parse_args()
     if a.paper:
-        a.dp, a.n, a.dt = 0.2e-3, 40, 5e-5
+        a.dp, a.n, a.dt = 0.2e-3, 40, a.dt or 5e-5
     if a.demo:
         a.ka, a.flow, a.dp, a.n, a.dx, a.courant = [DEMO_KA], ["5"], 0.8e-3, 8, 1e-3, 0.8
         a.t_end, a.output_interval, a.stop_when = DEMO_T_END, 0.005, "bodies_left"

@@ -9,6 +9,7 @@
                                           only when all edits succeeded; exit 0 when the case then passes check
   tfsi_case.py bounds CASE                the mesh's bounding box (constant/polyMesh/points) as X0,Y0,Z0,X1,Y1,Z1
                                           and its mean cell size (box volume / cells); exit 1 without a mesh
+  tfsi_case.py cells CASE                 the mesh's cell count (constant/polyMesh/owner); exit 1 without a mesh
   tfsi_case.py copy-config SRC DST        copy a run config, with every relative surface `file:` made absolute
                                           (relative to SRC's folder), so that the copy reads the same files
   tfsi_case.py patches CASE [CONFIG]      the mesh's boundary patches (name, type, faces) from constant/polyMesh/
@@ -416,6 +417,11 @@ def main():
         return convert(args[1])
     if len(args) == 2 and args[0] == "bounds":
         return bounds(args[1])
+    if len(args) == 2 and args[0] == "cells":
+        n = mesh_cells(args[1])
+        if n:
+            print(n)
+        return 0 if n else 1
     if len(args) == 3 and args[0] == "copy-config":
         return copy_config(args[1], args[2])
     if len(args) in (2, 3) and args[0] == "patches":

@@ -67,7 +67,7 @@ class CoupledRun {
  public:
   CoupledRun(const config::RunConfig& cfg, MPI_Comm app, MPI_Comm inter, bool restart)
       : cfg_(cfg), app_(app), link_(app, inter, cfg.coupling.timeout_s), restart_(restart),
-        reaction_(cfg.coupling.internal_fluid, cfg.coupling.reaction_relaxation) {
+        reaction_(cfg.coupling.internal_fluid, cfg.coupling.reaction_relaxation, cfg.coupling.reaction_time) {
     MPI_Comm_rank(app_, &rank_);
     MPI_Comm_size(app_, &size_);
   }
@@ -160,6 +160,8 @@ class CoupledRun {
                   "dt = %g s, output every %g s\n",
                   cfg_.run.name.c_str(), size_, link_.fluid_ranks(), hello_.case_dir, hello_.start_time,
                   hello_.end_time, hello_.dt, output_interval_);
+    if (rank_ == 0)
+      std::printf("[tfsi engine] coupling waits: %s\n", cpl::wait_policy().description.c_str());
   }
 
   // A deformable body and a wall made of mesh patches: the fluid sends its wall faces at start-up.
@@ -188,8 +190,8 @@ class CoupledRun {
     const std::size_t n = solid.size();
     target_.assign(3 * n, 0.0);
     transfer_.fluid_to_particles(link_.velocities(), solid.x.data(), n, target_.data());  // F' o F (41)
-    if (cfg_.coupling.reaction_force) reaction_corrections();
     const double dt = s.fluid.dt;
+    if (cfg_.coupling.reaction_force) reaction_corrections(dt);
     const double scale = dt > 0 ? cfg_.fluid.rho / dt * std::pow(cfg_.particles.spacing, 3) : 0.0;
     std::vector<double> local = local_force_sums(target_.data(), solid.v.data(), solid.body.data(), n,
                                                  cfg_.bodies.size(), scale);
@@ -201,7 +203,7 @@ class CoupledRun {
   }
 
   // coupling.solid_force = reaction: the internal-fluid increment and the relaxation (fluid_force.hpp).
-  void reaction_corrections() {
+  void reaction_corrections(double dt) {
     const SolidView& solid = scene_->solid();
     std::vector<double> increment;
     std::vector<char> seen;
@@ -217,7 +219,7 @@ class CoupledRun {
       for (std::size_t b = 0; b < global.size(); ++b) fits[b] = rigid_fit(global[b]);
       ReactionFilter::project(solid.x.data(), solid.body.data(), fits, increment, seen);
     }
-    reaction_.relax(solid.v.data(), increment, target_.data());
+    reaction_.relax(solid.v.data(), increment, target_.data(), dt);
   }
 
   // Every free particle still on the fluid mesh, or gone through an exit patch: then it is taken out of the coupling

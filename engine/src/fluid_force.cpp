@@ -52,13 +52,14 @@ void ReactionFilter::project(const double* x, const int* body, const std::vector
     }
 }
 
-void ReactionFilter::relax(const double* v, const std::vector<double>& inc, double* target) {
+void ReactionFilter::relax(const double* v, const std::vector<double>& inc, double* target, double dt) {
   const bool first = !any_seen_;  // the exchange before the first solve: no forcing applied yet
+  const double w = weight(dt);
   for (std::size_t p = 0; p < seen_.size(); ++p) {
     for (int k = 0; k < 3; ++k) {
       double& d = d_[3 * p + k];
       const double dk = (first ? 0.0 : target[3 * p + k] - v[3 * p + k]) + inc[3 * p + k];  // + the inner fluid's
-      d = (1 - w_) * d + w_ * dk;
+      d = (1 - w) * d + w * dk;
       target[3 * p + k] = v[3 * p + k] + d;
       v_prev_[3 * p + k] = v[3 * p + k];
     }

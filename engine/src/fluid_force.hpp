@@ -6,6 +6,7 @@
 #include "rigid_projection.hpp"
 #include "tfsi/config/run_config.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -27,7 +28,7 @@ std::vector<double> local_force_sums(const double* target, const double* v, cons
 //    very soft body (the heterogeneous clot's G 250 Pa region) drove a slowly growing deformation; the rigid
 //    part carries the whole-body inertia the term is for and none of the deformation;
 //  * under-relaxation of the force: the target's excess over v, d = u_r - v, is relaxed in time,
-//    d <- (1 - w) d_prev + w d with w = coupling.reaction_relaxation. Explicitly fed back, the interior
+//    d <- (1 - w) d_prev + w d with w = coupling.reaction_relaxation (or 1 - exp(-dt / coupling.reaction_time)). Explicitly fed back, the interior
 //    pressure of a deforming body (rAU -> 0 in fully solid cells) gives a mode that flips sign every step and
 //    grows about 1.6 times per step (measured); relaxed, its factor is 1 - 2.6 w (-0.3 for w = 0.5; w = 0.7
 //    was marginal on the coarse beam). The steady force is unchanged. w = 0.5 still let the mode ring on a
@@ -37,7 +38,11 @@ std::vector<double> local_force_sums(const double* target, const double* v, cons
 //    stability.md).
 class ReactionFilter {
  public:
-  ReactionFilter(config::InternalFluid internal, double relaxation) : internal_(internal), w_(relaxation) {}
+  // relaxation: the weight w per step; time_constant > 0 instead: w = 1 - exp(-dt / time_constant) at the step
+  // dt (coupling.reaction_time), a lag independent of the step.
+  ReactionFilter(config::InternalFluid internal, double relaxation, double time_constant = 0)
+      : internal_(internal), w_(relaxation), tau_(time_constant) {}
+  double weight(double dt) const { return tau_ > 0 ? -std::expm1(-dt / tau_) : w_; }
 
   // Sizes the state for n coupled particles, none seen yet.
   void resize(std::size_t n);
@@ -54,7 +59,7 @@ class ReactionFilter {
                       std::vector<double>& increment, const std::vector<char>& seen);
   // Step 2: target <- v + d, with d relaxed toward (target - v) + increment, and v remembered. The first call
   // after resize() relaxes toward the increment alone (no forcing applied to the fluid yet).
-  void relax(const double* v, const std::vector<double>& increment, double* target);
+  void relax(const double* v, const std::vector<double>& increment, double* target, double dt);
 
   config::InternalFluid internal() const { return internal_; }
 
@@ -69,7 +74,7 @@ class ReactionFilter {
 
  private:
   config::InternalFluid internal_;
-  double w_;
+  double w_, tau_;
   std::vector<double> v_prev_, d_;  // 3 per particle
   std::vector<char> seen_;
   bool any_seen_ = false;           // some particle of this rank was seen (else: the first exchange)

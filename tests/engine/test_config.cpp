@@ -209,7 +209,7 @@ TEST_CASE("error positions point at the offending text", "[config]") {
     CHECK(e.line == 7);
     CHECK(e.column == 3);
     CHECK(e.message.find("did you mean 'timeout_s'?") != std::string::npos);
-    CHECK(e.allowed == "timeout_s, active_margin, solid_force, reaction_relaxation, internal_fluid");
+    CHECK(e.allowed == "timeout_s, active_margin, solid_force, reaction_relaxation, reaction_time, internal_fluid");
   }
   SECTION("coupling.internal_fluid: the three choices, and a bad one named with them") {
     CHECK(parse_run_config(std::string(kMinimal) + "coupling: {internal_fluid: particle}\n", "/tmp/t.yaml")

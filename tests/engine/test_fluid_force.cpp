@@ -36,7 +36,7 @@ TEST_CASE("reaction filter: first exchange, relaxation toward the target, intern
   std::vector<double> target = {5, 5, 5, 5, 5, 5};
   f.increments(v0.data(), inc, seen);
   CHECK(seen == std::vector<char>{0, 0});
-  f.relax(v0.data(), inc, target.data());
+  f.relax(v0.data(), inc, target.data(), 1e-3);
   CHECK(target == v0);
   // Then with v fixed and the fluid's target fixed, d -> (target - v) geometrically with factor (1 - w).
   const std::vector<double> u = {1, 0, 0, 1, 2, 0};
@@ -46,7 +46,7 @@ TEST_CASE("reaction filter: first exchange, relaxation toward the target, intern
     f.increments(v0.data(), inc, seen);
     CHECK(seen == std::vector<char>{1, 1});
     for (double x : inc) CHECK(x == 0.0);  // v did not change
-    f.relax(v0.data(), inc, target.data());
+    f.relax(v0.data(), inc, target.data(), 1e-3);
     const double gap = std::fabs(target[0] - u[0]) + std::fabs(target[4] - u[4]);
     CHECK(gap < last_gap);
     if (n > 0) CHECK(gap == Approx((1 - w) * last_gap).epsilon(1e-9));
@@ -69,19 +69,45 @@ TEST_CASE("reaction filter: internal fluid none ignores the increment, restore c
   std::vector<char> seen;
   std::vector<double> v = {0, 0, 0}, t = {0, 0, 0};
   a.increments(v.data(), inc, seen);
-  a.relax(v.data(), inc, t.data());
+  a.relax(v.data(), inc, t.data(), 1e-3);
   v = {1, 0, 0};
   t = {2, 0, 0};
   a.increments(v.data(), inc, seen);
   CHECK(inc == std::vector<double>{0, 0, 0});
-  a.relax(v.data(), inc, t.data());
+  a.relax(v.data(), inc, t.data(), 1e-3);
   b.restore(0, a.v_prev().data(), a.relaxed().data());
   std::vector<double> ta = {3, 0, 0}, tb = ta;
   a.increments(v.data(), inc, seen);
-  a.relax(v.data(), inc, ta.data());
+  a.relax(v.data(), inc, ta.data(), 1e-3);
   b.increments(v.data(), inc, seen);
-  b.relax(v.data(), inc, tb.data());
+  b.relax(v.data(), inc, tb.data(), 1e-3);
   CHECK(ta == tb);
+}
+
+TEST_CASE("reaction filter: a time constant gives the same lag in time at any step", "[fluid_force]") {
+  // d(t) toward a fixed target: with w = 1 - exp(-dt / tau) the gap after time T is exp(-T / tau) for every dt;
+  // a fixed weight per step would give (1 - w)^(T / dt), which depends on dt.
+  const double tau = 5e-3, T = 0.01;
+  for (double dt : {5e-5, 2e-4, 1e-3}) {
+    ReactionFilter f(tfsi::config::InternalFluid::None, 0.1, tau);
+    CHECK(f.weight(dt) == Approx(1 - std::exp(-dt / tau)).epsilon(1e-12));
+    f.resize(1);
+    std::vector<double> inc;
+    std::vector<char> seen;
+    const std::vector<double> v = {0, 0, 0};
+    std::vector<double> t = {0, 0, 0};
+    f.increments(v.data(), inc, seen);
+    f.relax(v.data(), inc, t.data(), dt);  // the first exchange
+    const int steps = static_cast<int>(std::lround(T / dt));
+    for (int n = 0; n < steps; ++n) {
+      t = {1, 0, 0};
+      f.increments(v.data(), inc, seen);
+      f.relax(v.data(), inc, t.data(), dt);
+    }
+    CHECK(1 - t[0] == Approx(std::exp(-T / tau)).epsilon(1e-9));
+  }
+  // Without a time constant the weight is the per-step relaxation.
+  CHECK(ReactionFilter(tfsi::config::InternalFluid::None, 0.1).weight(1e-3) == 0.1);
 }
 
 namespace {

@@ -215,6 +215,7 @@ CouplingSection build_coupling(const YAML::Node& coupling, double spacing) {
   c.timeout_s = coupling["timeout_s"].as<double>();
   c.reaction_force = coupling["solid_force"].as<std::string>() == "reaction";
   c.reaction_relaxation = coupling["reaction_relaxation"].as<double>();
+  if (coupling["reaction_time"]) c.reaction_time = coupling["reaction_time"].as<double>();
   const std::string internal = coupling["internal_fluid"].as<std::string>();
   c.internal_fluid = from_name(internal, {InternalFluid::Rigid, InternalFluid::Particle, InternalFluid::None});
   c.active_margin_derived = !coupling["active_margin"];
@@ -457,6 +458,7 @@ void emit_sections(YAML::Emitter& e, const RunConfig& c) {
   emit_num(e, "active_margin", c.coupling.active_margin);
   e << YAML::Key << "solid_force" << YAML::Value << (c.coupling.reaction_force ? "reaction" : "slip");
   emit_num(e, "reaction_relaxation", c.coupling.reaction_relaxation);
+  if (c.coupling.reaction_time > 0) emit_num(e, "reaction_time", c.coupling.reaction_time);
   e << YAML::Key << "internal_fluid" << YAML::Value << to_string(c.coupling.internal_fluid);
   e << YAML::EndMap;
 

@@ -7,7 +7,17 @@
 #include <cstdlib>
 #include <thread>
 
+#include <sched.h>
+#include <unistd.h>
+
 namespace tfsi::coupling {
+
+namespace {
+// How a waiting side waits (wait_all): spin while every rank of the job on this node has a core of its own,
+// else back off with sleeps of at most cap_us microseconds. Set once by connect().
+WaitPolicy policy{false, 1000, 0, 0, "sleeps of up to 1000 us (before connect)"};
+}  // namespace
+
 
 std::array<double, header_size> StepHeader::pack() const {
   return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells,
@@ -29,6 +39,40 @@ StepHeader StepHeader::unpack(const double* p) {
   h.write_time = p[12];
   h.stop_request = p[13];
   return h;
+}
+
+const WaitPolicy& wait_policy() { return policy; }
+
+// Ranks of the job on this node, from the launcher's environment (no collective call, so a program of
+// another build cannot hang on it): Open MPI's OMPI_COMM_WORLD_LOCAL_SIZE, Slurm's SLURM_NTASKS_PER_NODE /
+// SLURM_TASKS_PER_NODE (its first count), else the whole world (one node).
+int ranks_on_this_node() {
+  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "SLURM_NTASKS_PER_NODE", "SLURM_TASKS_PER_NODE"})
+    if (const char* v = std::getenv(name))
+      if (const int n = std::atoi(v); n > 0) return n;
+  int world = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &world);
+  return world;
+}
+
+WaitPolicy choose_wait_policy(int ranks_on_node, int cores_on_node, const char* cap_env) {
+  WaitPolicy p;
+  p.ranks_on_node = ranks_on_node;
+  p.cores_on_node = cores_on_node;
+  char buf[160];
+  if (cap_env && *cap_env) {
+    p.cap_us = std::max(0L, std::atol(cap_env));
+    p.spin = p.cap_us == 0;
+    std::snprintf(buf, sizeof buf, "%s (TFSI_WAIT_SLEEP_CAP_US=%s)", p.spin ? "spin" : "sleeps", cap_env);
+  } else {
+    p.spin = ranks_on_node <= cores_on_node;
+    p.cap_us = p.spin ? 0 : 1000;
+    std::snprintf(buf, sizeof buf, "%s (%d ranks of the job on the %d cores of this node)",
+                  p.spin ? "spin, yielding to other work" : "back off with sleeps of up to 1 ms", ranks_on_node,
+                  cores_on_node);
+  }
+  p.description = buf;
+  return p;
 }
 
 MPI_Comm split_app_world() {
@@ -60,6 +104,8 @@ MPI_Comm connect(MPI_Comm app_comm, int my_app) {
               "`mpirun -np N pimpleFoam ... : -np M tfsi-engine run.yaml` (see `tfsi run --help`)",
               3);
   }
+  policy = choose_wait_policy(ranks_on_this_node(), static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)),
+                              std::getenv("TFSI_WAIT_SLEEP_CAP_US"));
   const int remote_leader = global[my_app == fluid_app ? engine_app : fluid_app];
   MPI_Comm inter = MPI_COMM_NULL;
   MPI_Intercomm_create(app_comm, 0, MPI_COMM_WORLD, remote_leader, 4242, &inter);
@@ -69,6 +115,7 @@ MPI_Comm connect(MPI_Comm app_comm, int my_app) {
 void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::string& what) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
+  const long cap_us = policy.cap_us;
   int done = 0;
   auto pause = std::chrono::microseconds(1);
   while (true) {
@@ -81,11 +128,15 @@ void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::s
                     timeout_s, what.c_str());
       abort_job("tfsi", buf, 4);
     }
-    // Spin briefly, then back off so an idle side does not steal a core: sleeps double up to 1 % of the time
-    // waited so far (at most 1 ms), so waking late adds at most about 1 % to any wait.
-    if (waited > 1e-3) {
+    // Spinning: the core is this rank's own; sched_yield hands it to any other runnable work on it.
+    // Backing off (more ranks than cores): spin briefly, then sleep so an idle side does not steal a core from
+    // a working one; sleeps double up to 1 % of the time waited so far (at most cap_us), so waking late adds at
+    // most about 1 % to any wait.
+    if (cap_us == 0) {
+      sched_yield();
+    } else if (waited > 1e-3) {
       std::this_thread::sleep_for(pause);
-      const auto cap = std::min(std::chrono::microseconds(1000),
+      const auto cap = std::min(std::chrono::microseconds(cap_us),
                                 std::chrono::microseconds(static_cast<long>(1e4 * waited)));
       pause = std::min(2 * pause, std::max(cap, std::chrono::microseconds(1)));
     }

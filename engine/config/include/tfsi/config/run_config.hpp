@@ -161,6 +161,7 @@ struct CouplingSection {
   bool active_margin_derived = false;  // true when the default rule filled it in
   bool reaction_force = false;         // solid_force resolved: reaction (true) or slip (false)
   double reaction_relaxation = 0.1;    // reaction: under-relaxation weight of the force target
+  double reaction_time = 0;            // > 0: the weight is 1 - exp(-dt / reaction_time) at each fluid step dt
   InternalFluid internal_fluid = InternalFluid::Rigid;  // reaction: how the inner fluid's inertia is removed
 };
 

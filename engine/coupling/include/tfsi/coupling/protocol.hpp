@@ -129,6 +129,18 @@ MPI_Comm split_app_world();
 // Intercommunicator between the fluid and engine app communicators (collective over the real world).
 MPI_Comm connect(MPI_Comm app_comm, int my_app);
 
+// How wait_all waits, chosen by connect() for the whole job: spin (yielding the core to any other runnable
+// work) while the job's ranks on a node do not outnumber its cores, else back off with sleeps of at most
+// cap_us. TFSI_WAIT_SLEEP_CAP_US in the environment overrides it: 0 spins, N > 0 sleeps up to N us.
+struct WaitPolicy {
+  bool spin = false;
+  long cap_us = 1000;
+  int ranks_on_node = 0, cores_on_node = 0;
+  std::string description;
+};
+WaitPolicy choose_wait_policy(int ranks_on_node, int cores_on_node, const char* cap_env);
+const WaitPolicy& wait_policy();
+
 // Polls outstanding requests until all complete; after timeout_s prints `what` and aborts the job.
 void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::string& what);
 
