@@ -171,13 +171,18 @@ def run_layout(case, config, name, layout, out, cores, skip=0):
                    r"PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", text)
     split = [float(x) for x in m[-1]] if m else [float("nan")] * 4
     placement = re.search(r"^tfsi: (mpirun .*)$", text, re.M)
+    rows = [line.rstrip("\n").split(",") for line in open(csv)]
+    k_sub, k_dt = rows[0].index("pd_substeps"), rows[0].index("dt")
+    body = [r for r in rows[1:] if len(r) > k_sub and float(r[k_dt]) > 0]
+    substeps = sum(float(r[k_sub]) for r in body) / max(len(body), 1)
+    dt = float(body[-1][k_dt]) if body else float("nan")
     nf_used = re.search(r"running \S+ on (\d+) rank\(s\) \+ tfsi-engine on (\d+) rank", text)
     return dict(layout=layout, ranks=f"{nf_used.group(1)}+{nf_used.group(2)}" if nf_used else f"{nf}+{ne}",
                 steps=steps, ms_per_step=1e3 * wall / max(steps, 1),
                 fluid=split[0], transfer=split[1], pd=split[2], other=split[3],
                 user=100 * jiff[0] / tot, sys=100 * jiff[1] / tot, idle=100 * jiff[2] / tot,
                 cpu_fluid=prog["pimpleFoam"], cpu_engine=prog["tfsi-engine"], cpu_mpirun=prog["mpirun"],
-                window_s=wall, cores=cores, mpirun=placement.group(1) if placement else "",
+                window_s=wall, cores=cores, mpirun=placement.group(1) if placement else "", substeps=substeps, dt=dt,
                 rss_fluid_gb=peak.get("pimpleFoam", 0) / 1e9, rss_engine_gb=peak.get("tfsi-engine", 0) / 1e9)
 
 

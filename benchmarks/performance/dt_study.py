@@ -36,16 +36,20 @@ Q = 5.0 / 60e3  # 5 L/min in m^3/s
 U_PEAK = 2 * Q / (math.pi * R * R)  # tobin.py's velocity scale of the jet over the clot
 
 
-def run(res, dt, t_end, out, reaction_time=None):
+def run(res, dt, t_end, out, reaction_time=None, solid_force="auto"):
     dp, n, dx = RESOLUTIONS[res]
-    d = os.path.join(out, f"{res}_dt{dt:g}" + (f"_rt{reaction_time:g}" if reaction_time else ""))
+    d = os.path.join(out, f"{res}_dt{dt:g}" + (f"_rt{reaction_time:g}" if reaction_time else "")
+                     + (f"_{solid_force}" if solid_force != "auto" else ""))
     extra = ["--reaction-time", str(reaction_time)] if reaction_time else []
+    if solid_force != "auto":
+        extra += ["--solid-force", solid_force]
     t0 = time.time()
     p = subprocess.run([sys.executable, os.path.join(HERE, "..", "tobin", "tobin.py"), "--flow", "5", "--ka", "4e3",
                         "--dp", str(dp), "--n", str(n), "--dx", str(dx), "--dt", str(dt), "--t-end", str(t_end),
                         "--output-interval", "0.005", "--out", d] + extra, capture_output=True, text=True)
     wall = time.time() - t0
-    name = "tobin_ka4k_5" + (f"_rt{reaction_time:g}".replace(".", "p") if reaction_time else "")
+    name = "tobin_ka4k_5" + (f"_{solid_force}" if solid_force != "auto" else "") \
+        + (f"_rt{reaction_time:g}".replace(".", "p") if reaction_time else "")
     run_dir = os.path.join(d, name)
     row = dict(res=res, dp=dp, dt=dt, courant=U_PEAK * dt / min(dx, 0.5 * math.pi * R / n), wall=wall, ok=p.returncode == 0)
     if p.returncode:
@@ -117,6 +121,8 @@ def main():
     ap.add_argument("--res", nargs="+", choices=list(RESOLUTIONS), default=list(RESOLUTIONS))
     ap.add_argument("--dt", type=float, nargs="+", default=[5e-5, 1e-4, 2e-4, 5e-4])
     ap.add_argument("--t-end", type=float, default=0.1)
+    ap.add_argument("--solid-force", choices=["auto", "slip", "reaction"], default="auto",
+                    help="coupling.solid_force (auto: reaction for the deformable clot)")
     ap.add_argument("--reaction-time", type=float, nargs="+", default=[0.0],
                     help="coupling.reaction_time values to run (0: the per-step weight reaction_relaxation = 0.1)")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "dt_study"))
@@ -128,8 +134,9 @@ def main():
     for rt in a.reaction_time:
       for res in a.res:
         for dt in sorted(a.dt):
-            row, s = run(res, dt, a.t_end, a.out, rt or None)
-            row["res"] = res + (f" tau {rt * 1e3:g} ms" if rt else "")
+            row, s = run(res, dt, a.t_end, a.out, rt or None, a.solid_force)
+            row["res"] = res + (f" tau {rt * 1e3:g} ms" if rt else "") + \
+                (f" {a.solid_force}" if a.solid_force != "auto" else "")
             rows.append(row)
             if s is not None:
                 series[(row["res"], dt)] = s

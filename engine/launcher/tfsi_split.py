@@ -17,8 +17,11 @@ PD sub-steps while the fluid waits. On N fluid ranks and M engine ranks, each wi
       engine's decomposition, pd_mpi), at most P - P / M.
 alpha (message latency) and B (bandwidth) default to 2 us and 10 GB/s (shared memory or InfiniBand).
 
-The split: the (N, M) with N + M = C of the smallest T. The model assumes compute scales with the ranks; on
-many-core nodes a memory-bound fluid solve gains less (docs/performance.md gives the measured checks).
+Two layouts on C cores: disjoint, N + M = C (each rank a core of its own, idle while the other side works), or
+shared, N = C fluid ranks and M engine ranks on the same cores (more ranks than cores: the waiting side backs off
+and yields, so each phase has every core; measured here, 2 + 1 ranks on 2 cores ran the paper case 1.94x faster
+than 1 + 1). The split is the layout and (N, M) of the smallest T. The model assumes compute scales with the
+ranks; on many-core nodes a memory-bound fluid solve gains less (docs/performance.md gives the measured checks).
 
   tfsi_split.py --cores C --fluid-step T_f1 --pd-step T_p1 --cells N --particles P --substeps S
                 [--length-layers L] [--transfer T_x] [--iterations I] [--alpha A] [--bandwidth B] [--json]
@@ -89,11 +92,18 @@ def step(n, m, a):
             + a.transfer / m + pd_step(a.pd_step, a.particles, m, a.substeps, a.length_layers, a.alpha, a.bandwidth))
 
 
-def best_split(a):
-    """(N, M, T) of the smallest step time with N + M = cores (M at least 1, at most the particles / 200)."""
-    m_max = max(1, min(a.cores - 1, int(a.particles // 200) or 1))
-    options = [(a.cores - m, m, step(a.cores - m, m, a)) for m in range(1, m_max + 1) if a.cores - m >= 1]
-    return min(options, key=lambda o: o[2]) if options else (1, 1, step(1, 1, a))
+def best_split(a, shared=None):
+    """(N, M, T) of the smallest step time: N + M = cores (disjoint), or N = cores with M <= cores engine ranks
+    sharing them (shared); shared None: the faster of the two. M at least 1, at most particles / 200."""
+    m_cap = max(1, int(a.particles // 200))
+    disjoint = [(a.cores - m, m, step(a.cores - m, m, a)) for m in range(1, min(a.cores - 1, m_cap) + 1)]
+    together = [(a.cores, m, step(a.cores, m, a)) for m in range(1, min(a.cores, m_cap) + 1)]
+    options = disjoint if shared is False else together if shared else disjoint + together
+    if not options:
+        return (1, 1, step(1, 1, a))
+    # Within 1 % of the fastest, the fewest engine ranks (then the fewest ranks): as fast, less to go wrong.
+    fastest = min(o[2] for o in options)
+    return min((o for o in options if o[2] <= 1.01 * fastest), key=lambda o: (o[1], o[0] + o[1]))
 
 
 def parser():
@@ -112,6 +122,8 @@ def parser():
     ap.add_argument("--alpha", type=float, default=ALPHA)
     ap.add_argument("--bandwidth", type=float, default=BANDWIDTH)
     ap.add_argument("--dt", type=float, default=None, help="fluid time step: also give the wall time of 1 s simulated")
+    ap.add_argument("--layout", choices=["best", "disjoint", "shared"], default="best",
+                    help="disjoint: N + M = C; shared: N = C and the engine's ranks on the same cores")
     ap.add_argument("--json", action="store_true")
     return ap
 
@@ -138,7 +150,7 @@ def measured(run_dir):
     out = os.path.join(run_dir, "output")
     for name in sorted(os.listdir(out)) if os.path.isdir(out) else []:
         if name.endswith("_coupling.csv"):
-            rows = [line.split(",") for line in open(os.path.join(out, name))]
+            rows = [line.rstrip("\n").split(",") for line in open(os.path.join(out, name))]
             if rows:
                 k = rows[0].index("pd_substeps") if "pd_substeps" in rows[0] else None
                 vals = [float(r[k]) for r in rows[1:] if k is not None and len(r) > k and float(r[2] or 0) > 0]
@@ -190,8 +202,8 @@ def main(argv=None):
     rows = []
     for c in a.cores:
         a.cores = c
-        n, m, t = best_split(a)
-        row = dict(cores=c, fluid_ranks=n, engine_ranks=m, step_s=t)
+        n, m, t = best_split(a, None if a.layout == "best" else a.layout == "shared")
+        row = dict(cores=c, fluid_ranks=n, engine_ranks=m, step_s=t, shared=n + m > c)
         if a.dt:
             row["wall_h_per_s"] = t / a.dt / 3600.0
             row["core_h_per_s"] = row["wall_h_per_s"] * c
@@ -203,8 +215,9 @@ def main(argv=None):
     for r in rows:
         extra = (f"; 1 s simulated: {r['wall_h_per_s']:.2f} h wall, {r['core_h_per_s']:.1f} core-hours"
                  if "wall_h_per_s" in r else "")
-        print(f"  {r['cores']:4d} cores: -n {r['fluid_ranks']} -m {r['engine_ranks']}  (model: {1e3 * r['step_s']:.1f} ms "
-              f"per step{extra})")
+        how = "engine ranks sharing the cores" if r["shared"] else "a core each"
+        print(f"  {r['cores']:4d} cores: -n {r['fluid_ranks']} -m {r['engine_ranks']}  ({how}; model: {1e3 * r['step_s']:.1f} "
+              f"ms per step{extra})")
     return 0
 
 

@@ -99,3 +99,8 @@ set_tests_properties(engine.adhesion_calibration PROPERTIES LABELS engine)
 add_test(NAME engine.sweep COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.py
                                    ${CMAKE_BINARY_DIR}/bin/tfsi_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/sweep_work)
 set_tests_properties(engine.sweep PROPERTIES LABELS engine TIMEOUT 120)
+
+# --- the step model behind `tfsi info --cores` (engine/launcher/tfsi_split.py) -----------------------------
+add_test(NAME engine.split_model COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_split_model.py
+         ${CMAKE_SOURCE_DIR}/engine/launcher)
+set_tests_properties(engine.split_model PROPERTIES LABELS engine)

@@ -16,8 +16,19 @@ namespace {
 // How a waiting side waits (wait_all): spin while every rank of the job on this node has a core of its own,
 // else back off with sleeps of at most cap_us microseconds. Set once by connect().
 WaitPolicy policy{false, 1000, 0, 0, "sleeps of up to 1000 us (before connect)"};
-}  // namespace
 
+// Ranks of the job on this node, from the launcher's environment (no collective call, so a program of
+// another build cannot hang on it): Open MPI's OMPI_COMM_WORLD_LOCAL_SIZE, Slurm's SLURM_STEP_TASKS_PER_NODE /
+// SLURM_TASKS_PER_NODE (their first count), else the whole world (one node).
+int ranks_on_this_node() {
+  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "SLURM_STEP_TASKS_PER_NODE", "SLURM_TASKS_PER_NODE"})
+    if (const char* v = std::getenv(name))
+      if (const int n = std::atoi(v); n > 0) return n;
+  int world = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &world);
+  return world;
+}
+}  // namespace
 
 std::array<double, header_size> StepHeader::pack() const {
   return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells,
@@ -42,18 +53,6 @@ StepHeader StepHeader::unpack(const double* p) {
 }
 
 const WaitPolicy& wait_policy() { return policy; }
-
-// Ranks of the job on this node, from the launcher's environment (no collective call, so a program of
-// another build cannot hang on it): Open MPI's OMPI_COMM_WORLD_LOCAL_SIZE, Slurm's SLURM_NTASKS_PER_NODE /
-// SLURM_TASKS_PER_NODE (its first count), else the whole world (one node).
-int ranks_on_this_node() {
-  for (const char* name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "SLURM_NTASKS_PER_NODE", "SLURM_TASKS_PER_NODE"})
-    if (const char* v = std::getenv(name))
-      if (const int n = std::atoi(v); n > 0) return n;
-  int world = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &world);
-  return world;
-}
 
 WaitPolicy choose_wait_policy(int ranks_on_node, int cores_on_node, const char* cap_env) {
   WaitPolicy p;
