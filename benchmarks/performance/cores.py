@@ -12,8 +12,9 @@ Layouts (fluid ranks + engine ranks, and what mpirun is told):
                cost of the sleeps' wake-up latency;
   1+1 sleep    the waits sleeping, at most 1 ms at a time (TFSI_WAIT_SLEEP_CAP_US=1000), whatever the launcher chooses;
   1+1 cap 50us the same with sleeps of at most 50 us;
-  2+1          oversubscribed, mpirun's defaults (Open MPI turns on yield-when-idle when it sees more ranks
-               than slots);
+  2+1          oversubscribed, as tfsi run launches it (it adds yield-when-idle and no binding);
+  2+1 ompi     oversubscribed, Open MPI's own defaults (it turns on yield-when-idle when it sees more ranks than
+               slots);
   2+1 busy     oversubscribed with --mca mpi_yield_when_idle 0 (every waiting rank spins);
   2+1 yield    oversubscribed with --mca mpi_yield_when_idle 1 --bind-to none;
   2+2 yield    both sides on every core, taking turns (the coupling is sequential: the fluid waits while the PD
@@ -44,6 +45,7 @@ LAYOUTS = {  # fluid ranks, engine ranks, extra mpirun arguments, environment
     "1+1 cap 50us": (1, 1, "", {"TFSI_WAIT_SLEEP_CAP_US": "50"}),
     "1+1 sleep": (1, 1, "", {"TFSI_WAIT_SLEEP_CAP_US": "1000"}),
     "2+1": (2, 1, "", {}),
+    "2+1 ompi": (2, 1, "--oversubscribe", {}),  # Open MPI's own defaults (the launcher's choice replaced)
     "2+1 busy": (2, 1, "--mca mpi_yield_when_idle 0", {}),
     "2+1 yield": (2, 1, YIELD, {}),
     "2+2 yield": (2, 2, YIELD, {}),

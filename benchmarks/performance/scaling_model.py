@@ -66,8 +66,10 @@ def main():
                   f"{r2['cpu']:11.3f} s | {m:7.3f} s | {m / r2['cpu']:11.2f}")
     if a.cores and os.path.exists(a.cores):
         rows = {r["layout"]: r for r in json.load(open(a.cores)) if r.get("case") == "tobin"}
-        if "1+1" in rows and "2+1" in rows:
-            f1, f2 = rows["1+1"]["fluid"], rows["2+1"]["fluid"]
+        one = next((rows[k] for k in ("1+1", "1+1 sleep", "1+1 spin") if k in rows), None)
+        two = next((rows[k] for k in ("2+1", "2+1 ompi", "2+1 yield") if k in rows), None)
+        if one and two:
+            f1, f2 = one["fluid"], two["fluid"]
             m = 1e3 * model.fluid_step(1e-3 * f1, TOBIN05_CELLS, 2, 24, cross_section=TOBIN05_CROSS)
             print(f"{'fluid, coupled Tobin 0.5 mm (42,048 cells)':46s} | {f1:6.1f} ms | {f2:10.1f} ms | {m:6.1f} ms | "
                   f"{m / f2:11.2f}")
