@@ -144,8 +144,18 @@ def scenario_run(tfsi, work, nf, nm, regroup_every_step=False):
               f"N={nf} M={nm}: displacement at t = 0.5 s is u_s t = (0.05, 0.025, 0) m")
         ids = np.sort(last["id"][:])
         check(np.array_equal(ids, np.arange(64)), f"N={nf} M={nm}: particle ids 0..63 once each")
-    check("coupling.active_margin =" not in open(os.path.join(out, "log.tfsi")).read(),
+    log = open(os.path.join(out, "log.tfsi")).read()
+    check("coupling.active_margin =" not in log,
           f"N={nf} M={nm}: no active-margin warning with the default margin (2 d_p = 2 cells)")
+    # Rank placement and waiting (docs/architecture.md, "How the two sides wait"): more ranks than cores, and
+    # no TFSI_MPIRUN_ARGS, adds yield-when-idle without binding, and the coupling's waits back off; else they spin.
+    over = nf + nm > os.cpu_count() and not os.environ.get("TFSI_MPIRUN_ARGS")
+    launch_line = next((l for l in log.splitlines() if l.startswith("tfsi: mpirun")), "")
+    check(("--mca mpi_yield_when_idle 1 --bind-to none" in launch_line) == over,
+          f"N={nf} M={nm} on {os.cpu_count()} cores: yield-when-idle {'added' if over else 'not added'} ({launch_line[:120]})")
+    if not os.environ.get("TFSI_WAIT_SLEEP_CAP_US"):
+        want = "back off with sleeps" if nf + nm > os.cpu_count() else "spin, yielding"
+        check(f"coupling waits: {want}" in log, f"N={nf} M={nm}: the engine reports that the waits {want}")
     xdmf = open(os.path.join(out, "output", "skeleton.xdmf")).read()
     check(xdmf.count("<Grid") >= 7, f"N={nf} M={nm}: XDMF sidecar lists the output times")
     return out
