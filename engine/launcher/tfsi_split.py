@@ -46,6 +46,9 @@ ALPHA, BANDWIDTH = 2e-6, 10e9
 FLUID_S_PER_CELL = 6.6e-6
 PD_S_PER_BOND_SUBSTEP = 1.7e-8
 DEFAULT_SUBSTEPS = 11
+# The PD sub-step of the Tobin clot, per metre of particle spacing: 4.5e-6 s at d_p 0.2 mm (the paper-resolution
+# window), 1.2e-5 s at 0.5 mm and 1.3e-5 s at 0.8 mm (the dt study): sub-steps ~ dt / (this x d_p).
+SUBSTEP_S_PER_M = 2.25e-2
 HORIZON_LAYERS = 3  # the horizon in particle spacings (the engine's default 3 d_p)
 
 
@@ -168,6 +171,7 @@ def suggest(argv):
     a = ap.parse_args(argv)
     info = open(a.info).read()
     deformable = number(r"static/prescribed, ~?([\d.]+) deformable", info) or 0.0
+    spacing = number(r"d_p = ([\d.eE+-]+) m", info)
     bonds = number(r"bonds\s+~?([\d.]+)", info) or 0.0
     got = measured(a.run) if a.run else None
     if a.run and not got:
@@ -176,11 +180,11 @@ def suggest(argv):
         t_f1, t_p1, t_x, sub, source = got
         sub = sub or DEFAULT_SUBSTEPS
     else:
-        sub = DEFAULT_SUBSTEPS
+        sub = (max(1.0, math.ceil(a.dt / (SUBSTEP_S_PER_M * spacing))) if a.dt and spacing else DEFAULT_SUBSTEPS)
         t_f1, t_p1, t_x = FLUID_S_PER_CELL * a.cells, PD_S_PER_BOND_SUBSTEP * bonds * sub, 0.0
         source = (f"estimated: {FLUID_S_PER_CELL * 1e6:g} us per cell and {PD_S_PER_BOND_SUBSTEP * 1e9:g} ns per bond and "
-                  f"sub-step, {sub} sub-steps (the Tobin clot's, docs/performance.md); pass a finished run of this case "
-                  f"(--from RUN_DIR) for its own")
+                  f"sub-step, {sub:g} sub-steps (the Tobin clot's sub-step for this d_p and dt, docs/performance.md); "
+                  f"pass a finished run of this case (--from RUN_DIR) for its own")
     print(f"  rank split (a model of the step, docs/performance.md; {source}):")
     print(f"    one rank each: fluid {1e3 * t_f1:.4g} ms, PD {1e3 * t_p1:.4g} ms per step ({sub:.3g} sub-steps), "
           f"{a.cells:.0f} cells, {deformable:.0f} deformable particles")

@@ -86,6 +86,13 @@ with tempfile.TemporaryDirectory() as d:
     with redirect_stdout(out):
         model.main(["suggest", "--cores", "12", "--cells", "1e6", "--info", info])
     check("estimated" in out.getvalue(), "without a run it says the costs are estimated")
+    open(info, "a").write("  d_p = 0.0002 m, horizon 0.0006 m (3 d_p), fluid rho = 1000 kg/m^3\n")
+    out = io.StringIO()
+    with redirect_stdout(out):
+        model.main(["suggest", "--cores", "12", "--cells", "1e6", "--dt", "1e-4", "--info", info])
+    want = math.ceil(1e-4 / (model.SUBSTEP_S_PER_M * 2e-4))
+    check(f"({want} sub-steps)" in out.getvalue(),
+          f"without a run the sub-steps follow dt / (sub-step per metre x d_p): {want} at dt 1e-4, d_p 0.2 mm")
 
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)
