@@ -3,12 +3,17 @@ read fields back. Plain Python (Debian's /usr/bin/python3 with numpy)."""
 import os
 import re
 import subprocess
+import sys
 import time
 
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
+# The readers of a run's cost (the engine's cost line, its rank counts, the PD sub-steps of the coupling CSV):
+# the launcher's own, which `tfsi info --cores --from RUN_DIR` uses.
+sys.path.insert(0, os.path.join(REPO, "engine", "launcher"))
+from tfsi_split import engine_cost, engine_ranks, mean_substeps  # noqa: E402,F401
 # Published reference data (benchmarks/reference/README.md names each file's source and grade).
 REFERENCE = os.path.join(REPO, "benchmarks", "reference")
 TFSI = os.environ.get("TFSI", os.path.join(REPO, "build", "bin", "tfsi"))

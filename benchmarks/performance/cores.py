@@ -19,7 +19,6 @@ Layouts (fluid ranks + engine ranks, and what mpirun is told):
   2+1 yield    oversubscribed with --mca mpi_yield_when_idle 1 --bind-to none;
   2+2 yield    both sides on every core, taking turns (the coupling is sequential: the fluid waits while the PD
                runs and the other way round).
-  auto N       `tfsi run` with N cores and the split and placement it chooses (tfsi run --cores N).
 The window is the time loop: from the first coupled step (the coupling CSV's second row) to the last one.
 
 usage: cores.py [--case tobin cylinder] [--layouts 1+1 2+1 ...] [--steps 100] [--out DIR] [--json FILE]
@@ -133,16 +132,12 @@ def csv_rows(path):
 
 
 def run_layout(case, config, name, layout, out, cores, skip=0):
-    nf, ne, mca, extra_env = LAYOUTS.get(layout, (0, 0, "", {}))
+    nf, ne, mca, extra_env = LAYOUTS[layout]
     run_dir = os.path.join(out, f"{name}_{layout.replace(' ', '_').replace('+', 'p')}")
     env = dict(os.environ, TFSI_QUIET="1", **extra_env)
-    cmd = [fc.TFSI, "run", "-o", run_dir, "--force"]
-    if layout.startswith("auto"):
-        cmd += ["--cores", layout.split()[1]]
-    else:
-        cmd += ["-n", str(nf), "-m", str(ne)]
-        if mca:
-            env["TFSI_MPIRUN_ARGS"] = mca
+    if mca:
+        env["TFSI_MPIRUN_ARGS"] = mca
+    cmd = [fc.TFSI, "run", "-o", run_dir, "--force", "-n", str(nf), "-m", str(ne)]
     p = subprocess.Popen(cmd + [case, config], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     csv = os.path.join(run_dir, "output", f"{name}_coupling.csv")
     start = last = None
@@ -169,17 +164,12 @@ def run_layout(case, config, name, layout, out, cores, skip=0):
     tot = sum(jiff)
     prog = cpu_between(start[2], seen)
     text = open(os.path.join(run_dir, "log.tfsi")).read()
-    m = re.findall(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation ([\d.eE+-]+) ms, "
-                   r"PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", text)
-    split = [float(x) for x in m[-1]] if m else [float("nan")] * 4
+    split = fc.engine_cost(text) or [float("nan")] * 4
     placement = re.search(r"^tfsi: (mpirun .*)$", text, re.M)
-    rows = [line.rstrip("\n").split(",") for line in open(csv)]
-    k_sub, k_dt = rows[0].index("pd_substeps"), rows[0].index("dt")
-    body = [r for r in rows[1:] if len(r) > k_sub and float(r[k_dt]) > 0]
-    substeps = sum(float(r[k_sub]) for r in body) / max(len(body), 1)
-    dt = float(body[-1][k_dt]) if body else float("nan")
-    nf_used = re.search(r"running \S+ on (\d+) rank\(s\) \+ tfsi-engine on (\d+) rank", text)
-    return dict(layout=layout, ranks=f"{nf_used.group(1)}+{nf_used.group(2)}" if nf_used else f"{nf}+{ne}",
+    substeps = fc.mean_substeps(csv)
+    dt = float(re.search(r"\[tfsi engine\] run '.*?': .*?dt = ([\d.eE+-]+) s", text).group(1))  # fixed for the run
+    ranks = fc.engine_ranks(text)
+    return dict(layout=layout, ranks=f"{ranks[0]}+{ranks[1]}" if ranks else f"{nf}+{ne}",
                 steps=steps, ms_per_step=1e3 * wall / max(steps, 1),
                 fluid=split[0], transfer=split[1], pd=split[2], other=split[3],
                 user=100 * jiff[0] / tot, sys=100 * jiff[1] / tot, idle=100 * jiff[2] / tot,
@@ -193,7 +183,8 @@ def main():
     ap.add_argument("--case", nargs="+", choices=["tobin", "cylinder", "paper"], default=["tobin", "cylinder"])
     ap.add_argument("--paper-dt", type=float, default=1e-4, help="time step of the paper-resolution case")
     ap.add_argument("--skip", type=int, default=0, help="steps left out at the start of the window (paper: 20)")
-    ap.add_argument("--layouts", nargs="+", default=["1+1", "2+1", "2+1 busy", "2+1 yield", "2+2 yield"])
+    ap.add_argument("--layouts", nargs="+", choices=list(LAYOUTS),
+                    default=["1+1", "2+1", "2+1 busy", "2+1 yield", "2+2 yield"])
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=1, help="runs per layout, alternating; the table gives the median")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cores"))

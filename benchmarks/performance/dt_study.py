@@ -60,9 +60,7 @@ def run(res, dt, t_end, out, reaction_time=None, solid_force="auto"):
     csv = csv[csv["dt"] > 0]
     summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
     log = open(os.path.join(run_dir, "log.tfsi")).read()
-    m = re.findall(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation ([\d.eE+-]+) ms, "
-                   r"PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", log)
-    cost = [float(x) for x in m[-1]] if m else [float("nan")] * 4
+    cost = fc.engine_cost(log) or [float("nan")] * 4
     t = csv["time"] + csv["dt"]  # the force and damage of a row belong to the end of its step
     full = (t > 0.02) & (t < 0.04)
     row.update(t_det=summary["detach_time"], steps=int(summary["steps"]), cells=None,

@@ -561,12 +561,7 @@ def run_one(a, ka, flow):
     summary = json.load(open(os.path.join(run_dir, "output", f"{name}_summary.json")))
     t_det = summary["detach_time"]
     # The engine's per-step cost split (printed at the stop and by the guards): fluid / transfer / PD / other.
-    cost = None
-    for line in open(os.path.join(run_dir, "log.tfsi")):
-        m = re.search(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation "
-                      r"([\d.eE+-]+) ms, PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", line)
-        if m:
-            cost = [float(v) for v in m.groups()]
+    cost = fc.engine_cost(open(os.path.join(run_dir, "log.tfsi")).read())
     x_ax, t_ax = detachment_along_axis(run_dir, name, a.dp)
     r_max, ux_mean = containment(run_dir, name)
     x_lift, t_lift, regions, volumes = lift_off(run_dir, name, a.dp)

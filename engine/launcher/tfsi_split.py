@@ -136,28 +136,46 @@ def number(pattern, text):
     return float(m.group(1)) if m else None
 
 
+# What a run's log and coupling CSV say about its cost (also read by the benchmarks, benchmarks/common/foamcase.py).
+def engine_cost(log_text):
+    """The engine's last per-step cost split, (fluid, transfer, PD, other) in ms, or None."""
+    m = re.findall(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation ([\d.eE+-]+) "
+                   r"ms, PD ([\d.eE+-]+) ms, other ([\d.eE+-]+) ms", log_text)
+    return tuple(float(v) for v in m[-1]) if m else None
+
+
+def engine_ranks(log_text):
+    """(fluid ranks, engine ranks) from the engine's start-up line, or None."""
+    m = re.search(r"\[tfsi engine\] run '.*?': (\d+) engine rank\(s\), (\d+) fluid rank\(s\)", log_text)
+    return (int(m.group(2)), int(m.group(1))) if m else None
+
+
+def mean_substeps(csv_path):
+    """Mean PD sub-steps per fluid step over the coupled steps (dt > 0) of a coupling CSV, or None."""
+    rows = [line.rstrip("\n").split(",") for line in open(csv_path)]
+    if not rows or "pd_substeps" not in rows[0]:
+        return None
+    k, k_dt = rows[0].index("pd_substeps"), rows[0].index("dt")
+    vals = [float(r[k]) for r in rows[1:] if len(r) > k and float(r[k_dt] or 0) > 0]
+    return sum(vals) / len(vals) if vals else None
+
+
 def measured(run_dir):
     """(T_f1, T_p1, T_x, substeps, source) from a finished run's log.tfsi and coupling CSV, or None."""
     log = os.path.join(run_dir, "log.tfsi")
     if not os.path.isfile(log):
         return None
     text = open(log, errors="replace").read()
-    cost = re.findall(r"cost per step \(engine rank 0\): fluid ([\d.eE+-]+) ms, exchange \+ interpolation ([\d.eE+-]+) "
-                      r"ms, PD ([\d.eE+-]+) ms", text)
-    ranks = re.search(r"\[tfsi engine\] run '.*?': (\d+) engine rank\(s\), (\d+) fluid rank\(s\)", text)
+    cost, ranks = engine_cost(text), engine_ranks(text)
     if not cost or not ranks:
         return None
-    f, x, p = (float(v) * 1e-3 for v in cost[-1])
-    m, n = int(ranks.group(1)), int(ranks.group(2))
+    f, x, p = (v * 1e-3 for v in cost[:3])
+    n, m = ranks
     substeps = None
     out = os.path.join(run_dir, "output")
     for name in sorted(os.listdir(out)) if os.path.isdir(out) else []:
         if name.endswith("_coupling.csv"):
-            rows = [line.rstrip("\n").split(",") for line in open(os.path.join(out, name))]
-            if rows:
-                k = rows[0].index("pd_substeps") if "pd_substeps" in rows[0] else None
-                vals = [float(r[k]) for r in rows[1:] if k is not None and len(r) > k and float(r[2] or 0) > 0]
-                substeps = sum(vals) / len(vals) if vals else None
+            substeps = mean_substeps(os.path.join(out, name))
     return f * n, p * m, x * m, substeps, f"measured in {run_dir} on {n} + {m} ranks"
 
 

@@ -78,16 +78,16 @@ TEST_CASE("forcing coefficient (35) gives U = (1 - g) U* + g U_s", "[cell_fields
 TEST_CASE("wait policy: spin while the job's ranks fit the node's cores, else back off; the environment wins",
           "[protocol]") {
   const WaitPolicy fits = choose_wait_policy(2, 2, nullptr);
-  CHECK(fits.spin);
+  CHECK(fits.spin());
   CHECK(fits.cap_us == 0);
   const WaitPolicy over = choose_wait_policy(3, 2, nullptr);
-  CHECK_FALSE(over.spin);
+  CHECK_FALSE(over.spin());
   CHECK(over.cap_us == 1000);
   CHECK(over.description.find("3 ranks of the job on the 2 cores") != std::string::npos);
   const WaitPolicy forced_sleep = choose_wait_policy(2, 16, "250");
-  CHECK_FALSE(forced_sleep.spin);
+  CHECK_FALSE(forced_sleep.spin());
   CHECK(forced_sleep.cap_us == 250);
   const WaitPolicy forced_spin = choose_wait_policy(64, 2, "0");
-  CHECK(forced_spin.spin);
-  CHECK(choose_wait_policy(2, 2, "").spin);  // an empty variable is no override
+  CHECK(forced_spin.spin());
+  CHECK(choose_wait_policy(2, 2, "").spin());  // an empty variable is no override
 }

@@ -15,7 +15,7 @@ namespace tfsi::coupling {
 namespace {
 // How a waiting side waits (wait_all): spin while every rank of the job on this node has a core of its own,
 // else back off with sleeps of at most cap_us microseconds. Set once by connect().
-WaitPolicy policy{false, 1000, 0, 0, "sleeps of up to 1000 us (before connect)"};
+WaitPolicy policy{1000, "sleeps of up to 1000 us (before connect)"};
 
 // Ranks of the job on this node, from the launcher's environment (no collective call, so a program of
 // another build cannot hang on it): Open MPI's OMPI_COMM_WORLD_LOCAL_SIZE, Slurm's SLURM_STEP_TASKS_PER_NODE /
@@ -56,18 +56,14 @@ const WaitPolicy& wait_policy() { return policy; }
 
 WaitPolicy choose_wait_policy(int ranks_on_node, int cores_on_node, const char* cap_env) {
   WaitPolicy p;
-  p.ranks_on_node = ranks_on_node;
-  p.cores_on_node = cores_on_node;
   char buf[160];
   if (cap_env && *cap_env) {
     p.cap_us = std::max(0L, std::atol(cap_env));
-    p.spin = p.cap_us == 0;
-    std::snprintf(buf, sizeof buf, "%s (TFSI_WAIT_SLEEP_CAP_US=%s)", p.spin ? "spin" : "sleeps", cap_env);
+    std::snprintf(buf, sizeof buf, "%s (TFSI_WAIT_SLEEP_CAP_US=%s)", p.spin() ? "spin" : "sleeps", cap_env);
   } else {
-    p.spin = ranks_on_node <= cores_on_node;
-    p.cap_us = p.spin ? 0 : 1000;
+    p.cap_us = ranks_on_node <= cores_on_node ? 0 : 1000;
     std::snprintf(buf, sizeof buf, "%s (%d ranks of the job on the %d cores of this node)",
-                  p.spin ? "spin, yielding to other work" : "back off with sleeps of up to 1 ms", ranks_on_node,
+                  p.spin() ? "spin, yielding to other work" : "back off with sleeps of up to 1 ms", ranks_on_node,
                   cores_on_node);
   }
   p.description = buf;
@@ -114,7 +110,6 @@ MPI_Comm connect(MPI_Comm app_comm, int my_app) {
 void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::string& what) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  const long cap_us = policy.cap_us;
   int done = 0;
   auto pause = std::chrono::microseconds(1);
   while (true) {
@@ -131,11 +126,11 @@ void wait_all(std::vector<MPI_Request>& requests, double timeout_s, const std::s
     // Backing off (more ranks than cores): spin briefly, then sleep so an idle side does not steal a core from
     // a working one; sleeps double up to 1 % of the time waited so far (at most cap_us), so waking late adds at
     // most about 1 % to any wait.
-    if (cap_us == 0) {
+    if (policy.spin()) {
       sched_yield();
     } else if (waited > 1e-3) {
       std::this_thread::sleep_for(pause);
-      const auto cap = std::min(std::chrono::microseconds(cap_us),
+      const auto cap = std::min(std::chrono::microseconds(policy.cap_us),
                                 std::chrono::microseconds(static_cast<long>(1e4 * waited)));
       pause = std::min(2 * pause, std::max(cap, std::chrono::microseconds(1)));
     }

@@ -133,10 +133,9 @@ MPI_Comm connect(MPI_Comm app_comm, int my_app);
 // work) while the job's ranks on a node do not outnumber its cores, else back off with sleeps of at most
 // cap_us. TFSI_WAIT_SLEEP_CAP_US in the environment overrides it: 0 spins, N > 0 sleeps up to N us.
 struct WaitPolicy {
-  bool spin = false;
-  long cap_us = 1000;
-  int ranks_on_node = 0, cores_on_node = 0;
-  std::string description;
+  long cap_us = 1000;       // the longest sleep; 0: spin
+  std::string description;  // for the engine's start-up line
+  bool spin() const { return cap_us == 0; }
 };
 WaitPolicy choose_wait_policy(int ranks_on_node, int cores_on_node, const char* cap_env);
 const WaitPolicy& wait_policy();
