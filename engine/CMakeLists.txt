@@ -21,6 +21,6 @@ set_target_properties(tfsi-engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 # The launcher, bin/tfsi (run, check, info, prepare, post), and its helpers: hides the MPMD launch details.
 configure_file(launcher/tfsi.in ${CMAKE_BINARY_DIR}/bin/tfsi COPYONLY)
 file(CHMOD ${CMAKE_BINARY_DIR}/bin/tfsi PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
-foreach(helper tfsi_post.py tfsi_case.py tfsi_restart.py tfsi_calibrate_plot.py tfsi_sweep.py tfsi_split.py)
+foreach(helper tfsi_post.py tfsi_case.py tfsi_restart.py tfsi_calibrate_plot.py tfsi_sweep.py tfsi_split.py tfsi_refine.py)
   configure_file(launcher/${helper} ${CMAKE_BINARY_DIR}/bin/${helper} COPYONLY)
 endforeach()

@@ -27,18 +27,37 @@ def write(path, text):
         f.write(text)
 
 
-def rigid_config(name, dx, bodies, diagnostics=""):
+def rigid_config(name, dx, bodies, diagnostics="", extra=""):
     """The engine run config of a rigid-body benchmark (docs/config.md): plain progress output, rho 1000, power
     sharpening 1.2 (docs/forcing.md). bodies: the YAML list under `bodies:`, one item per line, indented by two
-    spaces; diagnostics: the flow mapping's contents, or "" for none."""
+    spaces; diagnostics: the flow mapping's contents, or "" for none; extra: more top-level YAML lines (a
+    `refinement:` or `coupling:` section)."""
     diag = f"diagnostics: {{{diagnostics}}}\n" if diagnostics else ""
     return f"""version: 1
 run: {{name: {name}, output_dir: output, progress: plain}}
 fluid: {{rho: 1000}}
 particles: {{spacing: {dx}}}
 forcing: {{sharpening: {{type: power, exponent: 1.2}}}}
-{diag}bodies:
+{extra}{diag}bodies:
 {bodies}"""
+
+
+def refinement_yaml(levels, interval=1, buffer_layers=2, margin=None):
+    """The run config lines of adaptive refinement (docs/refinement.md) with `levels` levels; margin (m): the
+    coupling.active_margin, i.e. how far around the body the cells are refined (default 2 d_p)."""
+    if levels <= 0:
+        return ""
+    text = f"refinement: {{levels: {levels}, interval: {interval}, buffer_layers: {buffer_layers}}}\n"
+    if margin is not None:
+        text += f"coupling: {{active_margin: {margin}}}\n"
+    return text
+
+
+def cells_over_time(csv_path):
+    """(time, fluid cells) of a run's coupling CSV (the cell count changes with adaptive refinement)."""
+    d = np.genfromtxt(csv_path, delimiter=",", names=True)
+    d = d[d["dt"] > 0]
+    return d["time"], d["fluid_cells"]
 
 
 P_SOLVERS = {

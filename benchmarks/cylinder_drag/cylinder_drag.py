@@ -7,10 +7,14 @@ only through the direct forcing; Cd and Cl come from the forcing itself, eq. (43
 every step. The mesh is uniform D/n (aligned with the particles) on [-2, 4] x [-2, 2] D and graded to
 the outer boundaries. A 5 % cross flow in the initial field breaks the symmetry so that shedding starts
 early. Mean Cd over the last third of the run; St from the zero crossings of Cl.
+With --amr L the mesh is D/n and refined L levels around the cylinder (docs/refinement.md: the fluid refines
+the cells within coupling.active_margin of the particles, --amr-margin in D): the particles and the finest cells
+are D/(n 2^L), and the step is that of the finest cells; a 2D cell split by hexRef8 is also split across the
+depth, so the case is one base cell (D/n) deep and the cylinder's particles fill it.
 Reference: Table 1 of the paper (`benchmarks/reference/cylinder_unbounded_cd_st.csv`, grade C): Cd = 1.39
 (Re 100) and 1.37 (Re 200) for this set-up, literature 1.35-1.45 and 1.36-1.43.
 
-usage: cylinder_drag.py [--re 100] [--n 10 25] [--t-end 150] [--out DIR] [--plot FILE.png]
+usage: cylinder_drag.py [--re 100] [--n 10 25] [--amr L] [--amr-margin M] [--t-end 150] [--out DIR] [--plot FILE.png]
 """
 import argparse
 import os
@@ -28,10 +32,10 @@ YL = [-7.5, -2.0, 2.0, 7.5]
 PAPER = {100: 1.39, 200: 1.37}
 
 
-def make_case(case, n, re_number, t_end, p_solver="pcg"):
+def make_case(case, n, re_number, t_end, p_solver="pcg", levels=0):
     dx = D / n
     nu = U * D / re_number
-    dt = 0.4 * dx / U
+    dt = 0.4 * dx / 2 ** levels / U
     ncx = round((XL[2] - XL[1]) / dx)
     ncy = round((YL[2] - YL[1]) / dx)
     nxo = [max(6, round(n * 0.9)), ncx, max(8, round(n * 1.3))]
@@ -53,12 +57,14 @@ boundaryField { inlet { type zeroGradient; } outlet { type fixedValue; value uni
     return dict(dx=dx, dt=dt)
 
 
-def make_config(path, name, dx):
-    fc.write(path, fc.rigid_config(name, dx, f"""  - name: cylinder
+def make_config(path, name, dx, levels=0, margin=None):
+    """dx: the base cells (and the depth); the particles are dx / 2^levels."""
+    fc.write(path, fc.rigid_config(name, dx / 2 ** levels, f"""  - name: cylinder
     kind: static
     shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {dx}], radius: {D / 2}}}
 """, diagnostics=f"reference_velocity: {U}, reference_area: {D * dx}, drag_direction: [1, 0, 0], "
-                 "lift_direction: [0, 1, 0]"))
+                 "lift_direction: [0, 1, 0]",
+        extra=fc.refinement_yaml(levels, margin=None if margin is None else margin * D)))
 
 
 def strouhal(t, cl):
@@ -71,12 +77,13 @@ def strouhal(t, cl):
     return float(D / U / np.mean(np.diff(tc)))
 
 
-def run_one(out, re_number, n, t_end, np_fluid, p_solver="pcg"):
-    name = f"cyl_re{re_number}_n{n}"
+def run_one(out, re_number, n, t_end, np_fluid, p_solver="pcg", levels=0, margin=None):
+    name = f"cyl_re{re_number}_n{n}" + (f"_amr{levels}" + (f"_m{margin:g}" if margin is not None else "")
+                                        if levels else "")
     src = os.path.join(out, name + "_src")
     shutil.rmtree(src, ignore_errors=True)
-    info = make_case(os.path.join(src, "case"), n, re_number, t_end, p_solver)
-    make_config(os.path.join(src, "run.yaml"), name, info["dx"])
+    info = make_case(os.path.join(src, "case"), n, re_number, t_end, p_solver, levels)
+    make_config(os.path.join(src, "run.yaml"), name, info["dx"], levels, margin)
     run_dir = os.path.join(out, name)
     wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
     d = np.genfromtxt(os.path.join(run_dir, "output", f"{name}_coupling.csv"), delimiter=",", names=True)
@@ -84,16 +91,20 @@ def run_one(out, re_number, n, t_end, np_fluid, p_solver="pcg"):
     late = d["time"] > (2.0 / 3.0) * t_end
     cd = float(np.mean(d["cd"][late]))
     st = strouhal(d["time"][late], d["cl"][late])
-    cells = int(open(os.path.join(run_dir, "case", "constant", "polyMesh", "owner")).read()
-                .split("nCells:")[1].split()[0])
-    return dict(name=name, re=re_number, n=n, cells=cells, cd=cd, st=st, wall_s=wall, cores=np_fluid + 1,
-                t=d["time"], cd_t=d["cd"], cl_t=d["cl"], steps=len(d))
+    cells = int(d["fluid_cells"][-1])  # with --amr: the refined mesh's
+    return dict(name=name, re=re_number, n=n, levels=levels, cells=cells, mean_cells=float(np.mean(d["fluid_cells"])),
+                cd=cd, st=st, wall_s=wall, cores=np_fluid + 1, t=d["time"], cd_t=d["cd"], cl_t=d["cl"],
+                cells_t=d["fluid_cells"], steps=len(d))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--re", type=int, nargs="+", default=[100])
     ap.add_argument("--n", type=int, nargs="+", default=[10, 25], help="cells (and particles) per diameter")
+    ap.add_argument("--amr", type=int, default=0, metavar="L",
+                    help="refine L levels around the cylinder (adaptive refinement; --n is then the base mesh)")
+    ap.add_argument("--amr-margin", type=float, default=None, metavar="M",
+                    help="with --amr: refine the cells within M D of the cylinder (coupling.active_margin)")
     ap.add_argument("--t-end", type=float, default=150.0, help="simulated time in D/U")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "cylinder_drag"))
     ap.add_argument("--np-fluid", type=int, default=1)
@@ -111,7 +122,7 @@ def main():
           f"{'wall s':>7s} {'cores':>5s}")
     for re_number in a.re:
         for n in a.n:
-            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid, a.p_solver)
+            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid, a.p_solver, a.amr, a.amr_margin)
             rows.append(r)
             ref = PAPER.get(re_number, float("nan"))
             print(f"{r['name']:16s} {r['cells']:7d} {r['steps']:6d} {r['cd']:8.3f} {ref:6.2f} "
@@ -122,7 +133,7 @@ def main():
         import matplotlib.pyplot as plt
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
         for r in rows:
-            ax1.plot(r["t"], r["cd_t"], label=f"Re {r['re']}, D/{r['n']}")
+            ax1.plot(r["t"], r["cd_t"], label=f"Re {r['re']}, D/{r['n']}" + (f" + {r['levels']} levels" if r["levels"] else ""))
             ax2.plot(r["t"], r["cl_t"])
         for re_number, ref in PAPER.items():
             if re_number in a.re:

@@ -25,7 +25,12 @@ profile's peak (and / u_m).
 --n N:M runs the core at D/N with the band around the cylinder's path (|x| <= 1.4 D, |y| <= 0.7 D: its travel and
 its Stokes layer) refined to D/M (a tensor-product block mesh; particles of D/M).
 
-usage: oscillating_cylinder.py [--n 10 25 25:50] [--reference dutsch|bodyfitted] [--bf-nt 24 36 54]
+--n N+L runs the core at D/N and refines it L levels where the cylinder is, following it (adaptive refinement,
+docs/refinement.md; particles of D/(N 2^L)): the cells within --amr-margin (D) of the particles and a lead ahead of
+their motion, refreshed every --amr-interval steps. hexRef8 also splits the cells across the depth, so the case is
+one base cell (D/N) deep and the cylinder's particles fill it.
+
+usage: oscillating_cylinder.py [--n 10 25 25:50 25+1] [--amr-margin 0.2] [--amr-interval 2] [--reference dutsch|bodyfitted] [--bf-nt 24 36 54]
                                [--bf-far R] [--reuse]
                                [--out DIR] [--plot FILE.png] [--error-plot FILE.png] [--assert-rms E]
 """
@@ -60,7 +65,7 @@ def transition(length, first, last):
     return cells, last / first
 
 
-def make_case(case, n, dt_steps_per_period, band_n=None):
+def make_case(case, n, dt_steps_per_period, band_n=None, levels=0):
     """Uniform D/n on the core [-2, 2]^2, graded out to the far box. band_n: the band |x| <= 1.4 D, |y| <= 0.7 D
     (the cylinder's path and its Stokes layer) is uniform D/band_n instead, graded to D/n at the core's edge in
     both directions (a tensor-product mesh: no hanging faces; the band's rows and columns run on through the
@@ -73,7 +78,9 @@ def make_case(case, n, dt_steps_per_period, band_n=None):
         lines = [-FAR, -CORE, CORE, FAR]
         fc.blockmesh_3x3(case, lines, lines, [no, nc, no], [no, nc, no], [1 / 8, 1, 8], [1 / 8, 1, 8], dx,
                          patches, core_first=True)
-        fine = dx
+        fine = dx / 2 ** levels
+        if levels:
+            nc = None  # the mesh changes: sampled on each time's cell centres
     else:
         fine = D / band_n
         xb, yb = round(BAND_X / fine) * fine, round(BAND_Y / fine) * fine  # band edges on the particle lattice
@@ -99,15 +106,17 @@ boundaryField { farfield { type noSlip; } frontAndBack { type empty; } }
 dimensions [0 2 -2 0 0 0 0]; internalField uniform 0;
 boundaryField { farfield { type zeroGradient; } frontAndBack { type empty; } }
 """)
-    return dict(dx=fine, nc=nc, dt=dt, t_end=t_end, sample_times=[s * dt for s in sample_steps])
+    return dict(dx=fine, depth=dx if levels else fine, nc=nc, dt=dt, t_end=t_end, levels=levels,
+                sample_times=[s * dt for s in sample_steps])
 
 
-def make_config(path, name, dx):
+def make_config(path, name, dx, depth=None, levels=0, margin=0.2, interval=2):
+    """dx: the particles; depth: the case's (one cell); levels > 0: adaptive refinement within margin D."""
     fc.write(path, fc.rigid_config(name, dx, f"""  - name: cylinder
     kind: prescribed
-    shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {dx}], radius: {D / 2}}}
+    shape: {{type: cylinder, base: [0, 0, 0], axis: [0, 0, {depth or dx}], radius: {D / 2}}}
     motion: {{amplitude: [{-UM}, 0, 0], frequency: {F}}}
-"""))
+""", extra=fc.refinement_yaml(levels, interval=interval, margin=margin * D)))
 
 
 def reference():
@@ -128,14 +137,29 @@ def time_dir(case, t):
 
 def core_sampler(case, info, t):
     """(u, v) at lab points of the run's time t: bilinear on the uniform core block (its cells come first), or,
-    on a banded mesh, linear on the Delaunay triangulation of the cell centres within 2.5 D."""
-    U = fc.read_vectors(os.path.join(time_dir(case, t), "U"))
+    on a banded or refining mesh, linear on the Delaunay triangulation of the cell centres within 2.5 D (a refining
+    mesh: that time's centres, the cells split across the depth averaged into one point)."""
+    tdir = time_dir(case, t)
+    U = fc.read_vectors(os.path.join(tdir, "U"))
     nc = info["nc"]
     if nc is not None:
         xc = -CORE + (np.arange(nc) + 0.5) * info["dx"]
         core = U[: nc * nc].reshape(nc, nc, 3)
         return lambda k, x, y: fc.bilinear(core[:, :, k], xc, xc, x, y)
     from scipy.interpolate import LinearNDInterpolator
+    if info.get("levels"):
+        if not os.path.exists(os.path.join(tdir, "C")):
+            fc.run_foam(case, "postProcess", "-func", "writeCellCentres", "-time", os.path.basename(tdir))
+        c = fc.read_vectors(os.path.join(tdir, "C"))[:, :2]
+        key = np.round(c / (info["dx"] * 1e-3)).astype(np.int64)
+        uniq, inv = np.unique(key, axis=0, return_inverse=True)
+        inv = inv.ravel()
+        count = np.bincount(inv)
+        c = np.c_[np.bincount(inv, c[:, 0]), np.bincount(inv, c[:, 1])] / count[:, None]
+        U = np.c_[np.bincount(inv, U[:, 0]), np.bincount(inv, U[:, 1]), np.zeros(len(uniq))] / count[:, None]
+        near = np.abs(c).max(axis=1) < 2.5 * D
+        interp = LinearNDInterpolator(c[near], U[near, :2])
+        return lambda k, x, y: interp(np.c_[x, y])[:, k]
     c = fc.read_vectors(os.path.join(case, "0", "C"))[:, :2]
     near = np.abs(c).max(axis=1) < 2.5 * D
     interp = LinearNDInterpolator(c[near], U[near, :2])
@@ -143,31 +167,36 @@ def core_sampler(case, info, t):
 
 
 def run_spec(text):
-    """--n item: "N" (uniform D/N core) or "N:M" (D/N core, band at D/M) -> (N, M or None)."""
+    """--n item: "N" (uniform D/N core), "N:M" (D/N core, band at D/M) or "N+L" (D/N core refined L levels around
+    the cylinder) -> (N, M or None, L)."""
     try:
-        n, _, band = text.partition(":")
-        spec = (int(n), int(band) if band else None)
+        if "+" in text:
+            n, _, levels = text.partition("+")
+            spec = (int(n), None, int(levels))
+        else:
+            n, _, band = text.partition(":")
+            spec = (int(n), int(band) if band else None, 0)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not N or N:M (cells per diameter, integers)")
-    if spec[0] < 4 or (spec[1] is not None and spec[1] < spec[0]):
-        raise argparse.ArgumentTypeError(f"'{text}': need N >= 4 and a band M >= N")
+        raise argparse.ArgumentTypeError(f"'{text}' is not N, N:M or N+L (cells per diameter, levels: integers)")
+    if spec[0] < 4 or (spec[1] is not None and spec[1] < spec[0]) or not 0 <= spec[2] <= 4:
+        raise argparse.ArgumentTypeError(f"'{text}': need N >= 4, a band M >= N, 0 <= L <= 4")
     return spec
 
 
-def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False):
+def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False, levels=0, margin=0.2, interval=2):
     """reuse: take the finished run of the same name and steps from an earlier call instead of rerunning it."""
-    name = f"oscyl_n{n}" + (f"_band{band_n}" if band_n else "")
+    name = f"oscyl_n{n}" + (f"_band{band_n}" if band_n else "") + (f"_amr{levels}" if levels else "")
     src = os.path.join(out, name + "_src")
     run_dir = os.path.join(out, name)
     done = os.path.join(run_dir, "finished.txt")  # "<steps per period> <wall seconds>", after a complete run
     if reuse and os.path.exists(done) and int(open(done).read().split()[0]) == steps_per_period:
-        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n)
+        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n, levels)
         wall = float(open(done).read().split()[1])
         print(f"{name}: reusing the finished run in {run_dir}", flush=True)
     else:
         shutil.rmtree(src, ignore_errors=True)
-        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n)
-        make_config(os.path.join(src, "run.yaml"), name, info["dx"])
+        info = make_case(os.path.join(src, "case"), n, steps_per_period, band_n, levels)
+        make_config(os.path.join(src, "run.yaml"), name, info["dx"], info["depth"], levels, margin, interval)
         wall = fc.run_tfsi(os.path.join(src, "case"), os.path.join(src, "run.yaml"), run_dir, np_fluid)
         open(done, "w").write(f"{steps_per_period} {wall}\n")
     case = os.path.join(run_dir, "case")
@@ -188,9 +217,11 @@ def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False):
                                      float(np.sqrt(np.mean((ours - data[:, 1]) ** 2)) / peak))
             yy = np.linspace(-1.5, 1.5, 121)
             curves[(comp, ph, x)] = (yy, sample(k, np.full_like(yy, x * D), yy * D) / UM, data)
-    cells = int(open(os.path.join(case, "constant", "polyMesh", "owner")).read().split("nCells:")[1].split()[0])
-    label = f"D/{n}" + (f", band D/{band_n}" if band_n else "")
-    return dict(name=name, n=n, label=label, cells=cells, wall_s=wall, cores=np_fluid + 1, errors=errors,
+    label = f"D/{n}" + (f", band D/{band_n}" if band_n else "") + (f" + {levels} levels (D/{n * 2 ** levels})"
+                                                                   if levels else "")
+    t_cells, n_cells = fc.cells_over_time(os.path.join(run_dir, "output", f"{name}_coupling.csv"))
+    return dict(name=name, n=n, label=label, cells=int(n_cells.max()), mean_cells=float(n_cells.mean()),
+                t_cells=t_cells, n_cells=n_cells, wall_s=wall, cores=np_fluid + 1, errors=errors,
                 curves=curves, steps=round(info["t_end"] / info["dt"]))
 
 
@@ -451,10 +482,14 @@ def plot_error_vs_time(rows, bfs, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=run_spec, nargs="*", default=[(10, None), (25, None)],
+    ap.add_argument("--n", type=run_spec, nargs="*", default=[(10, None, 0), (25, None, 0)],
                     help="runs: N = uniform D/N core (cells and particles per diameter); N:M = D/N core with the band "
                          "around the cylinder's path (|x| <= 1.4 D, |y| <= 0.7 D) at D/M")
     ap.add_argument("--steps-per-period", type=int, default=600, help="time steps per oscillation period")
+    ap.add_argument("--amr-margin", type=float, default=0.2,
+                    help="N+L runs: refine within this distance of the cylinder's particles, in D (its Stokes layer "
+                         "is 0.13 D)")
+    ap.add_argument("--amr-interval", type=int, default=2, help="N+L runs: steps between refinement passes")
     ap.add_argument("--reference", choices=["dutsch", "bodyfitted"], default="dutsch",
                     help="bodyfitted: also run the moving body-fitted mesh and compare everything with it")
     ap.add_argument("--bf-nt", type=int, nargs="+", default=[24, 36, 54],
@@ -485,8 +520,8 @@ def main():
     rows = []
     print(f"{'case':18s} {'cells':>7s} {'steps':>6s} {'median max-err':>14s} {'max err':>8s} {'median rms':>10s} "
           f"{'wall s':>7s} {'cores':>5s}   (vs Dütsch et al., at the digitised points)")
-    for n, band in a.n:
-        r = run_one(a.out, n, a.steps_per_period, a.np_fluid, band, a.reuse)
+    for n, band, levels in a.n:
+        r = run_one(a.out, n, a.steps_per_period, a.np_fluid, band, a.reuse, levels, a.amr_margin, a.amr_interval)
         e = np.array(list(r["errors"].values()))
         r["median"], r["max"], r["rms"] = float(np.median(e[:, 0])), float(e[:, 0].max()), float(np.median(e[:, 1]))
         rows.append(r)

@@ -283,7 +283,7 @@ def make_config(path, name, dp, ka, output_interval, stability, hetero=False, so
                 stab_scale=None, region_anchors=True, anchor_layers=None, damping=0.0, contact_damping=None,
                 relaxation=None, internal_fluid=None, stop_when="end_time", wall_patches=False, clot_stl=None,
                 reaction_time=None,
-                reading="ka", influence=None, rho=RHO):
+                reading="ka", influence=None, rho=RHO, extra=""):
     # Anchors on the whole tube wall from just upstream of the clot to the outlet: the clot adheres there and,
     # once detached, collides with the wall (50) wherever the flow carries it (with the reaction force it
     # lifts to the top of the tube); the wall upstream of the clot is out of its reach.
@@ -315,7 +315,7 @@ fluid: {{rho: {rho}}}
 particles: {{spacing: {dp}}}
 pd: {{damping: {damping}, courant: 0.01, collision_radius: {COLLISION_RADIUS}, stability: {stability}{stab}{cdamp}}}
 coupling: {{active_margin: {max(3 * dp, 1.5e-3)}, solid_force: {solid_force}{relax}}}
-walls:
+{extra}walls:
   - name: tube
 {wall_text}
 {thick}{region}bodies:
@@ -531,6 +531,8 @@ def run_one(a, ka, flow):
         tag += "_str"
     if a.influence is not None:
         tag += "_" + a.influence
+    if a.amr:
+        tag += f"_amr{a.amr}"
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -539,14 +541,18 @@ def run_one(a, ka, flow):
     dx_wall = 0.5 * math.pi * R / a.n
     dt = a.dt if a.dt else min(5e-4, a.courant * min(dx_wall, a.dx or a.dp) / u_peak)
     dt = float(f"{dt:.2g}")
-    info = make_case(os.path.join(src, "case"), a.n, a.dx or a.dp, a.t_end, dt, a.output_interval, table, a.gmax,
-                     a.fluid, a.turbulence, a.wall_shear, True if a.les_schemes else None)
+    # --amr L: --n and --dx are the finest cells; the base mesh has 2^L times fewer per direction (the step stays
+    # that of the finest cells, so that the detachment time is compared at the same dt).
+    info = make_case(os.path.join(src, "case"), a.n // 2 ** a.amr, (a.dx or a.dp) * 2 ** a.amr, a.t_end, dt,
+                     a.output_interval, table, a.gmax, a.fluid, a.turbulence, a.wall_shear,
+                     True if a.les_schemes else None)
     make_config(os.path.join(src, "run.yaml"), name, a.dp, ka, a.output_interval, a.stability, a.hetero,
                 a.solid_force, a.stabilisation_scale, anchor_layers=a.anchor_layers, damping=a.damping,
                 contact_damping=a.contact_damping,
                 relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when, reaction_time=a.reaction_time,
                 wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None,
-                reading=a.adhesion_reading, influence=a.influence, rho=fluid_rho(a.fluid))
+                reading=a.adhesion_reading, influence=a.influence, rho=fluid_rho(a.fluid),
+                extra=fc.refinement_yaml(a.amr, interval=a.amr_interval))
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -566,7 +572,9 @@ def run_one(a, ka, flow):
     r_max, ux_mean = containment(run_dir, name)
     x_lift, t_lift, regions, volumes = lift_off(run_dir, name, a.dp)
     wss = wall_shear(run_dir, fluid_rho(a.fluid), a.dx or a.dp) if a.wall_shear else {}
-    return dict(name=name, ka=ka, flow=flow, cells=info["cells"], particles=summary["particles"], dt=dt,
+    return dict(name=name, ka=ka, flow=flow, cells=int(d["fluid_cells"].max()) if len(d) else info["cells"],
+                mean_cells=float(d["fluid_cells"].mean()) if len(d) else float(info["cells"]),
+                t_cells=d["fluid_cells"], particles=summary["particles"], dt=dt,
                 steps=summary["steps"], t_detach=t_det, q_detach=flow_at(table, t_det) / LPM if t_det > 0 else float("nan"),
                 phase=(t_det / a.waveform_period) % 1.0 if flow == "waveform" and t_det > 0 else float("nan"),
                 q_max=max(flow_at(table, t) for t in d["time"]) / LPM if len(d) else float("nan"),
@@ -716,6 +724,10 @@ def main():
     ap.add_argument("--n", type=int, default=16, help="CFD cells per quarter circumference")
     ap.add_argument("--dx", type=float, default=0.0, help="axial CFD cell size around the clot (default d_p)")
     ap.add_argument("--dt", type=float, default=0.0, help="time step (default from --courant)")
+    ap.add_argument("--amr", type=int, default=0, metavar="L",
+                    help="adaptive refinement: a base mesh of --n / 2^L cells per quarter circumference and 2^L --dx "
+                         "axially, refined L levels around the clot as it moves (docs/refinement.md)")
+    ap.add_argument("--amr-interval", type=int, default=2, help="--amr: fluid steps between refinement passes")
     ap.add_argument("--courant", type=float, default=0.6, help="Courant number of the default time step")
     ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--stability", type=float, default=1.0,
@@ -780,6 +792,8 @@ def main():
         a.ka, a.flow, a.dp, a.n, a.dx, a.courant = [DEMO_KA], ["5"], 0.8e-3, 8, 1e-3, 0.8
         a.t_end, a.output_interval, a.stop_when = DEMO_T_END, 0.005, "bodies_left"
         a.plot = a.plot or os.path.join(a.out, "demo")
+    if a.amr and (a.n % 2 ** a.amr or a.amr < 0):
+        ap.error(f"--amr {a.amr}: --n {a.n} must be a multiple of 2^{a.amr} (it gives the finest cells)")
     os.makedirs(a.out, exist_ok=True)
     rows = []
     print(f"{'case':22s} {'cells':>7s} {'part.':>6s} {'dt':>7s} {'steps':>6s} {'d_G end':>7s} {'t_det s':>7s} "

@@ -10,6 +10,7 @@
   tfsi_case.py bounds CASE                the mesh's bounding box (constant/polyMesh/points) as X0,Y0,Z0,X1,Y1,Z1
                                           and its mean cell size (box volume / cells); exit 1 without a mesh
   tfsi_case.py cells CASE                 the mesh's cell count (constant/polyMesh/owner); exit 1 without a mesh
+  tfsi_case.py refinement CASE CONFIG    can the mesh refine as CONFIG's `refinement:` asks (tfsi_refine.py check)?
   tfsi_case.py copy-config SRC DST        copy a run config, with every relative surface `file:` made absolute
                                           (relative to SRC's folder), so that the copy reads the same files
   tfsi_case.py patches CASE [CONFIG]      the mesh's boundary patches (name, type, faces) from constant/polyMesh/
@@ -424,6 +425,13 @@ def main():
         return 0 if n else 1
     if len(args) == 3 and args[0] == "copy-config":
         return copy_config(args[1], args[2])
+    if len(args) == 3 and args[0] == "refinement":
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import tfsi_refine
+        findings = tfsi_refine.check(args[1], args[2])
+        for f in findings:
+            print(f, file=sys.stderr)
+        return 2 if findings else 0
     if len(args) in (2, 3) and args[0] == "patches":
         return patches(*args[1:])
     print(__doc__, file=sys.stderr)

@@ -61,6 +61,7 @@ struct Step {
   double solid_power = 0;           // v . b_h V summed (A10)
   int pd_substeps = 0;
   bool regroup_here = false;        // this rank's bodies left their announced boxes
+  bool remeshed = false;            // the fluid's mesh changed before this step: regrouped on the new cells
 };
 
 class CoupledRun {
@@ -177,7 +178,16 @@ class CoupledRun {
     Step s;
     s.index = step_;
     s.fluid = link_.receive_step(cells_);
-    s.stop = static_cast<cpl::Command>(static_cast<int>(s.fluid.command)) == cpl::Command::stop;
+    // The fluid's mesh changed (adaptive refinement): regroup on its new cells, then the step itself follows.
+    while (command(s.fluid) == cpl::Command::remesh) {
+      clock.lap(CostSplit::wait);
+      regroup(nullptr, /*remesh=*/true);
+      s.remeshed = true;
+      ++remeshes_;
+      clock.lap(CostSplit::transfer);
+      s.fluid = link_.receive_step(cells_);
+    }
+    s.stop = command(s.fluid) == cpl::Command::stop;
     s.body_forces.assign(3 * cfg_.bodies.size(), 0.0);
     clock.lap(CostSplit::wait);  // the fluid's step (its solve and its side of the exchange)
     return s;
@@ -324,6 +334,7 @@ class CoupledRun {
       row.time = s.fluid.time;
       row.dt = s.stop ? 0.0 : s.fluid.dt;
       row.exchanged_cells = exchanged_total_;
+      row.fluid_cells = totals_.cells;
       row.particles = scene_->global_particles();
       row.header = &s.fluid;
       row.body_forces = s.body_forces.data();
@@ -373,8 +384,9 @@ class CoupledRun {
 
   void send_solid(const Step& s) {
     CostSplit::Clock clock(cost_);
-    // Static scene: the fields of the first answer hold for the whole run; the fluid does not wait for more.
-    if (!static_solid_ || s.index == first_step_) {
+    // Static scene: the fields of the first answer hold for the whole run, or until the fluid's mesh changes;
+    // the fluid does not wait for more.
+    if (!static_solid_ || s.index == first_step_ || s.remeshed) {
       const SolidView& solid = scene_->solid();
       std::vector<std::vector<double>> sums;
       transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)
@@ -447,6 +459,8 @@ class CoupledRun {
   }
 
   // ---- helpers ----------------------------------------------------------------------------------------
+
+  static cpl::Command command(const cpl::StepHeader& h) { return static_cast<cpl::Command>(static_cast<int>(h.command)); }
 
   void announce_exits() {
     if (rank_ != 0) return;
@@ -625,27 +639,64 @@ class CoupledRun {
     cpl::abort_job(side, "stopped by engine rank " + std::to_string(first), code);
   }
 
-  // The box of each body's particles held by this rank, grown by `margin`.
-  std::vector<Box> boxes_of_bodies(double margin) const {
+  // The box of each body's particles held by this rank, grown by `margin`; with ahead > 0, the box of the
+  // particles' cuboids at x + v ahead (where they will be after `ahead` seconds at their present velocity).
+  std::vector<Box> boxes_of_bodies(double margin, double ahead = 0.0) const {
     const SolidView& s = scene_->solid();
-    return body_boxes(s.x.data(), s.body.data(), s.size(), cfg_.particles.spacing, margin, cfg_.bodies.size());
+    if (ahead <= 0.0)
+      return body_boxes(s.x.data(), s.body.data(), s.size(), cfg_.particles.spacing, margin, cfg_.bodies.size());
+    std::vector<double> x(s.x.begin(), s.x.end());
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] += ahead * s.v[k];
+    return body_boxes(x.data(), s.body.data(), s.size(), cfg_.particles.spacing, margin, cfg_.bodies.size());
   }
 
-  // Has every body stayed inside the box announced for it at the last regroup?
+  // With refinement, how far ahead (in time) each body's region reaches: the fluid refines it before the body
+  // arrives (RefinementSection::lead). 0 without refinement.
+  double lead_time() const { return cfg_.refinement ? cfg_.refinement->lead(hello_.dt) : 0.0; }
+
+  // The region announced for each body: its particles grown by the active margin, and with refinement also where
+  // they will be a lead time ahead.
+  std::vector<Box> active_boxes() const {
+    std::vector<Box> boxes = boxes_of_bodies(cfg_.coupling.active_margin);
+    if (lead_time() > 0.0) {
+      const std::vector<Box> ahead = boxes_of_bodies(cfg_.coupling.active_margin, lead_time());
+      for (std::size_t b = 0; b < boxes.size(); ++b) boxes[b] = merged(boxes[b], ahead[b]);
+    }
+    return boxes;
+  }
+
+  // Has every body stayed inside the box announced for it at the last regroup? With refinement, also its
+  // position half a lead ahead: the region moves on while the fine cells still reach ahead of the body.
   bool inside_announced() const {
-    const std::vector<Box> now = boxes_of_bodies(0.0);
+    std::vector<Box> now = boxes_of_bodies(0.0);
+    if (lead_time() > 0.0) {
+      const std::vector<Box> ahead = boxes_of_bodies(0.0, 0.5 * lead_time());
+      for (std::size_t b = 0; b < now.size(); ++b) now[b] = merged(now[b], ahead[b]);
+    }
     for (std::size_t b = 0; b < now.size(); ++b)
       if (!announced_[b].contains(now[b])) return false;
     return true;
   }
 
+  static Box merged(const Box& a, const Box& b) {
+    if (!a.valid) return b;
+    if (!b.valid) return a;
+    Box m = a;
+    for (int k = 0; k < 3; ++k) {
+      m.min[k] = std::min(a.min[k], b.min[k]);
+      m.max[k] = std::max(a.max[k], b.max[k]);
+    }
+    return m;
+  }
+
   // One active box per body held by this rank (particle cuboids grown by the margin): cells between bodies,
   // or inside a hollow body, are not exchanged. A restart re-announces the checkpoint's boxes.
-  void regroup(const std::vector<Box>* saved = nullptr) {
+  // remesh: the fluid's mesh changed (refinement every few steps): reported on the first few times only.
+  void regroup(const std::vector<Box>* saved = nullptr, bool remesh = false) {
     if (saved && saved->size() == cfg_.bodies.size())
       announced_ = *saved;
     else
-      announced_ = boxes_of_bodies(cfg_.coupling.active_margin);
+      announced_ = active_boxes();
     cells_ = link_.regroup(announced_, totals_);
     long exchanged = 0;
     for (const FluidCells& c : cells_) exchanged += static_cast<long>(c.size());
@@ -653,7 +704,11 @@ class CoupledRun {
     check_active_margin();
     transfer_.rebuild(cells_, cfg_.particles.spacing);
     ++regroups_;
-    if (rank_ == 0)
+    if (rank_ == 0 && remesh && remeshes_ < 3)
+      std::printf("[tfsi engine] the fluid mesh changed (%ld%s): now %.0f cells; %ld overlap the active region\n",
+                  remeshes_ + 1, remeshes_ == 2 ? ", later changes are not reported" : "", totals_.cells,
+                  exchanged_total_);
+    else if (rank_ == 0 && !remesh)
       std::printf("[tfsi engine] regroup %d: fluid mesh %.0f cells, volume %.10g m^3; %ld cells overlap the "
                   "active region; pMesh of rank 0: %zu voxels\n",
                   regroups_, totals_.cells, totals_.volume, exchanged_total_, transfer_.voxels());
@@ -730,6 +785,7 @@ class CoupledRun {
   MeshTotals totals_;
   long exchanged_total_ = 0;
   int regroups_ = 0;
+  long remeshes_ = 0;                  // regroups because the fluid's mesh changed (adaptive refinement)
   std::vector<double> target_;         // the target of (32) at the coupled particles, 3 per particle
   ExitBoundary exit_boundary_;         // the fluid mesh's exit patches
   std::vector<ExitRecord> exits_;      // this rank's particles that left the fluid domain

@@ -26,7 +26,7 @@ void CouplingCsv::open(const std::string& path, const config::RunConfig& cfg, bo
     std::ostringstream h;
     h << "step,time,dt,exchanged_cells,particles,solid_slip,solid_cells,"
          "fluid_fx,fluid_fy,fluid_fz,solid_fx,solid_fy,solid_fz,power_fluid,power_solid,power_net,cd,cl,"
-         "pd_substeps,max_damage,surface_damage";
+         "pd_substeps,max_damage,surface_damage,fluid_cells,solid_volume";
     for (const auto& b : cfg.bodies) h << "," << b.name << "_fx," << b.name << "_fy," << b.name << "_fz";
     kept = h.str() + "\n";
   }
@@ -61,7 +61,8 @@ void CouplingCsv::write(const config::RunConfig& cfg, const StepRow& r) {
                 r.step, r.time, r.dt, r.exchanged_cells, r.particles, h.solid_slip, h.solid_cells, fb[0], fb[1], fb[2],
                 fs[0], fs[1], fs[2], pf, ps, pf + ps, cd, cl);
   csv_ << line;
-  std::snprintf(line, sizeof line, ",%d,%.8g,%.8g", r.pd_substeps, r.max_damage, r.surface_damage);
+  std::snprintf(line, sizeof line, ",%d,%.8g,%.8g,%.0f,%.12g", r.pd_substeps, r.max_damage, r.surface_damage,
+                r.fluid_cells, h.solid_volume);
   csv_ << line;
   for (std::size_t b = 0; b < cfg.bodies.size(); ++b)
     for (int k = 0; k < 3; ++k) {

@@ -38,6 +38,7 @@ struct StepRow {
   long step = 0;
   double time = 0, dt = 0;
   long exchanged_cells = 0;
+  double fluid_cells = 0;  // the fluid mesh's cells at the last regroup (changes with adaptive refinement)
   std::size_t particles = 0;
   const coupling::StepHeader* header = nullptr;  // the fluid's diagnostics of the step
   const double* body_forces = nullptr;           // (32) summed per body, 3 per body

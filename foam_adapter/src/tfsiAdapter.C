@@ -58,13 +58,25 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     ownMpi_(false),
     lastExchange_(-1),
     stopped_(false),
-    stopRequested_(false)
+    stopRequested_(false),
+    meshChanged_(false)
 {
     checkCase();
     storeField<volScalarField>(mesh_, "alpha_s", dimensionedScalar(dimless, Zero));
     // The sharpened forcing weight g(alpha_s) of (58), read by tfsiDirectForcing and written for inspection.
     storeField<volScalarField>(mesh_, "g_s", dimensionedScalar(dimless, Zero));
     storeField<volVectorField>(mesh_, "U_s", dimensionedVector(dimVelocity, Zero));
+    if (mesh_.dynamic())
+    {
+        // What dynamicRefineFvMesh refines on (field tfsi_refine; in the dynamicMeshDict tfsi run writes).
+        auto* refine = new volScalarField
+        (
+            IOobject("tfsi_refine", mesh_.time().timeName(), mesh_, IOobject::NO_READ, IOobject::NO_WRITE),
+            mesh_,
+            dimensionedScalar(dimless, Zero)
+        );
+        refine->store();
+    }
     // On a restart alpha_s, U_s and the forcing coefficient tfsi_c (of tfsiDirectForcing) of the written time
     // are read back (READ_IF_PRESENT): the first message then carries the same forcing diagnostics and, for
     // the reaction force, the same u_r as the uninterrupted run sent at that time.
@@ -80,6 +92,15 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     measureForcing();
     endpoint_->regroup(cells_);
     execute();
+}
+
+
+void Foam::tfsiAdapter::markRefinement()
+{
+    if (!mesh_.foundObject<volScalarField>("tfsi_refine")) return;
+    volScalarField& refine = mesh_.lookupObjectRef<volScalarField>("tfsi_refine");
+    endpoint_->mark_exchanged(refine.primitiveFieldRef().data(), refine.size());
+    refine.correctBoundaryConditions();
 }
 
 
@@ -269,6 +290,7 @@ tfsi::coupling::StepHeader Foam::tfsiAdapter::header() const
     h.solid_cells = forcing_.solid_cells;
     for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing_.force[k];
     h.fluid_power = forcing_.power;
+    h.solid_volume = forcing_.solid_volume;
     h.write_time = t.writeTime() ? 1 : 0;
     return h;
 }
@@ -291,6 +313,7 @@ void Foam::tfsiAdapter::measureForcing()
     force = returnReduce(force, sumOp<vector>());
     for (direction k = 0; k < 3; ++k) forcing_.force[k] = force[k];
     forcing_.power = returnReduce(f.power, sumOp<scalar>());
+    forcing_.solid_volume = returnReduce(f.solid_volume, sumOp<scalar>());
 }
 
 
@@ -299,6 +322,14 @@ void Foam::tfsiAdapter::execute()
     const Time& t = mesh_.time();
     if (t.timeIndex() == lastExchange_ || stopped_) return;
     lastExchange_ = t.timeIndex();
+    // A refinement (or a motion) of the mesh since the last step: new cells, volumes and bounding boxes. OpenFOAM
+    // mapped alpha_s, g_s, U_s and tfsi_c onto them for the step in between; the engine now recomputes them.
+    const bool changed = meshChanged_;
+    if (changed)
+    {
+        computeCells();
+        meshChanged_ = false;
+    }
     measureForcing();
     const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
     const double* u = buffer(U.primitiveField());
@@ -315,7 +346,8 @@ void Foam::tfsiAdapter::execute()
         );
         u = sent_.data();
     }
-    if (endpoint_->exchange(header(), u, cells_, solid_)) storeSolid();
+    if (endpoint_->exchange(header(), u, cells_, solid_, changed)) storeSolid();
+    markRefinement();
     if (endpoint_->stop_requested() && !stopRequested_)
     {
         // run.stop_when bodies_left: one more step with these solid fields, then write and end.
@@ -347,8 +379,14 @@ void Foam::tfsiAdapter::storeSolid()
 void Foam::tfsiAdapter::end()
 {
     if (stopped_ || inter_ == MPI_COMM_NULL) return;
+    const bool changed = meshChanged_;
+    if (changed)
+    {
+        computeCells();
+        meshChanged_ = false;
+    }
     measureForcing();
-    endpoint_->stop(header(), cells_);
+    endpoint_->stop(header(), cells_, changed);
     stopped_ = true;
     MPI_Comm_free(&inter_);
     Info<< "tfsiCoupling: engine stopped cleanly at t = " << mesh_.time().value() << endl;

@@ -6,8 +6,9 @@ Class
 
 Description
     What the tfsiCoupling function object does, behind its forwarding methods: joins the MPMD job, owns the
-    fields the coupling adds to the mesh (alpha_s, g_s, U_s and the engine's cap tfsi_gMax of the forcing
-    weight) and turns OpenFOAM's fields into flat buffers for tfsi::coupling::FluidEndpoint (the protocol) and
+    fields the coupling adds to the mesh (alpha_s, g_s, U_s, the engine's cap tfsi_gMax of the forcing
+    weight and, on a dynamic mesh, tfsi_refine: 1 on the cells the engine exchanges, which
+    dynamicRefineFvMesh refines on) and turns OpenFOAM's fields into flat buffers for tfsi::coupling::FluidEndpoint (the protocol) and
     tfsi/coupling/cell_fields.hpp (every formula the fluid side applies). It holds no formula of the method.
 
 \*---------------------------------------------------------------------------*/
@@ -54,6 +55,7 @@ class tfsiAdapter
         label lastExchange_;
         bool stopped_;
         bool stopRequested_;
+        bool meshChanged_;   // since the last exchange: cells and their geometry are new
 
 
     // Private Member Functions
@@ -64,6 +66,7 @@ class tfsiAdapter
         void sendBoundary();
         void measureForcing();
         void storeSolid();
+        void markRefinement();
         tfsi::coupling::StepHeader header() const;
 
         static const double* buffer(const vectorField& f);
@@ -82,6 +85,9 @@ public:
 
     //- The end of the run: the stop message
     void end();
+
+    //- OpenFOAM changed the mesh (refinement or motion): the next exchange lists the cells again
+    void meshChanged() { meshChanged_ = true; }
 };
 
 } // End namespace Foam

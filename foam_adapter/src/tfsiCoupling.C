@@ -62,3 +62,15 @@ bool Foam::functionObjects::tfsiCoupling::end()
     adapter_->end();
     return true;
 }
+
+
+void Foam::functionObjects::tfsiCoupling::updateMesh(const mapPolyMesh&)
+{
+    adapter_->meshChanged();
+}
+
+
+void Foam::functionObjects::tfsiCoupling::movePoints(const polyMesh&)
+{
+    adapter_->meshChanged();
+}

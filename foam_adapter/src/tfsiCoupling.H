@@ -65,6 +65,10 @@ public:
     virtual bool execute();
     virtual bool write();
     virtual bool end();
+
+    //- The mesh changed (adaptive refinement, or motion): the exchanged cells are listed again before the next step
+    virtual void updateMesh(const mapPolyMesh& map);
+    virtual void movePoints(const polyMesh& mesh);
 };
 
 } // End namespace functionObjects

@@ -27,6 +27,10 @@ Scenarios (one per ctest test):
   patch_walls the adhering block with its wall made of the mesh's wall patch (walls[].patches) instead of an
               analytic fluid_region: the same anchors and the same run to round-off; an unknown patch is refused
               (exit 2) naming the mesh's wall patches;
+  remesh      the free block carried across a mesh that changes every 5 steps between the grid and one twice as fine
+              (as adaptive refinement does; F = 2, M = 2): the engine regroups on every new mesh, the solid volume
+              the fluid sees, sum alpha_s V, is that of the fixed grid at every step (to 1e-9), and the block moves
+              as on the fixed grid (to 2 % of its travel);
   interrupt   SIGTERM to the engine mid-run: the fluid is asked to write and stop, the engine writes a final
               checkpoint there and exits 143; the run continued from it equals the uninterrupted run bit for bit.
 
@@ -214,6 +218,42 @@ def scenario_regroup(b, work):
     check(dx < 1e-12, f"a regroup after every step gives the same particles to round-off (max |dx| {dx:.3g} m)")
     moved = a["displacement"][:, 0].mean()
     check(moved > 2 * DP, f"the block travelled {moved:.3g} m downstream")
+
+
+def coupling_rows(run, name):
+    import csv
+    return list(csv.DictReader(open(os.path.join(run, "output", f"{name}_coupling.csv"))))
+
+
+def scenario_remesh(b, work):
+    cfg = config("free", walls=[])
+    cfg["bodies"][0]["material"]["adhesion"] = 0
+    res = {}
+    for every in (0, 5):
+        p, _, run = launch(b, work, f"remesh_{every}", cfg, nf=2, nm=2, end=0.3, dummy=["--flow", "0.4", "0", "0"] +
+                           (["--remesh-every", str(every)] if every else []))
+        if not ok(p, f"remesh every {every or 'never'}"):
+            return
+        res[every] = (outputs(run, "free"), coupling_rows(run, "free"), open(os.path.join(run, "log")).read())
+    rows, log = res[5][1], res[5][2]
+    cells = [float(r["fluid_cells"]) for r in rows]
+    changes = sum(1 for a, c in zip(cells, cells[1:]) if a != c)
+    check(set(cells) == {2000.0, 16000.0} and changes >= 25,
+          f"the fluid mesh alternates between 2,000 and 16,000 cells ({changes} changes over {len(rows)} steps)")
+    check("the fluid mesh changed (1)" in log, "the engine reports the first mesh changes")
+    # The row of step k carries the fluid's sum over the fields of step k - 1's answer, each on the mesh it was
+    # computed for (the dummy moves the fields to a new mesh before the exchange): compared with the fixed grid's.
+    moving = [float(r["solid_volume"]) for r in rows[1:]]
+    fixed = [float(r["solid_volume"]) for r in res[0][1][1:]]
+    worst = max(abs(v - w) / w for v, w in zip(moving, fixed))
+    check(len(moving) == len(fixed) and worst < 1e-9,
+          f"sum alpha_s V on the changing mesh = on the fixed grid, step by step across {changes} changes "
+          f"(largest relative difference {worst:.2e}; {fixed[0]:.6g} m^3 at the start)")
+    a, c = res[0][0][-1][1], res[5][0][-1][1]
+    travel = a["displacement"][:, 0].mean()
+    diff = np.abs(a["displacement"] - c["displacement"]).max()
+    check(travel > 2 * DP and diff < 0.02 * travel,
+          f"the block travels as on the fixed grid ({travel:.4g} m; largest difference {diff:.3g} m)")
 
 
 def scenario_guards(b, work):
@@ -442,7 +482,7 @@ def main():
     ap.add_argument("--bin", required=True, help="the build's bin/ folder (tfsi-engine, tfsi-fluid-dummy)")
     ap.add_argument("--work", required=True)
     ap.add_argument("scenario", choices=["ranks", "reaction", "restart", "regroup", "guards", "faults", "outflow", "wall",
-                                         "bodies", "interrupt", "patch_walls"])
+                                         "bodies", "interrupt", "patch_walls", "remesh"])
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     globals()["scenario_" + a.scenario](a.bin, a.work)

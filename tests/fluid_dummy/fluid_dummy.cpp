@@ -13,7 +13,10 @@
 // of --dt; every time that is a multiple of --write-interval after the start is flagged as written (the
 // engine checkpoints there). With --state-dir the dummy writes, at those times, what OpenFOAM would write of the
 // coupling's fields (alpha_s, U_s, g_s and the forcing coefficient) and reads them back when it starts from a
-// time it wrote, so that a restarted job continues exactly like an uninterrupted one.
+// time it wrote, so that a restarted job continues exactly like an uninterrupted one. With --remesh-every N the
+// mesh changes before every N-th step, from the --cells grid to one twice as fine in every direction and back (as
+// an adaptive refinement would: the engine is told, Command::remesh); the coupling's fields are carried over to
+// the new cells by the old cell under each new centre (a restart always starts on the --cells grid).
 #include "tfsi/coupling/cell_fields.hpp"
 #include "tfsi/coupling/fluid_endpoint.hpp"
 #include "tfsi/coupling/protocol.hpp"
@@ -42,6 +45,7 @@ struct Options {
   long dt_change_step = -1;  // --dt-change STEP FACTOR: announce dt * FACTOR from that step on (a guard test)
   double dt_factor = 1;
   std::string state_dir;
+  long remesh_every = 0;  // --remesh-every N: the mesh alternates between --cells and twice as fine every N steps
   int outlet_axis = -1, outlet_side = 0;  // --outlet: the open side of the box (axis, 0 = low / 1 = high)
 };
 
@@ -49,7 +53,7 @@ struct Options {
   std::fprintf(stderr,
                "tfsi-fluid-dummy: %s\nusage: tfsi-fluid-dummy [--lo x y z] [--hi x y z] [--cells nx ny nz] [--start T0] "
                "[--end T] [--dt DT] [--write-interval W] [--flow ux uy uz] [--shear S] [--ramp T] [--fail-step N]\n"
-               "       [--outlet x-|x+|y-|y+|z-|z+] [--state-dir DIR] [--dt-change STEP FACTOR]\n",
+               "       [--outlet x-|x+|y-|y+|z-|z+] [--state-dir DIR] [--dt-change STEP FACTOR] [--remesh-every N]\n",
                why);
   std::exit(2);
 }
@@ -76,6 +80,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--shear") o.shear = num(i);
     else if (a == "--ramp") o.ramp = num(i);
     else if (a == "--fail-step") o.fail_step = static_cast<long>(num(i));
+    else if (a == "--remesh-every") o.remesh_every = static_cast<long>(num(i));
     else if (a == "--dt-change") {
       o.dt_change_step = static_cast<long>(num(i));
       o.dt_factor = num(i);
@@ -113,14 +118,20 @@ struct Mesh {
   }
 };
 
-Mesh make_mesh(const Options& o, int rank, int ranks) {
+// The slab of the grid with factor * --cells cells (the slab boundaries are those of factor 1, so that a cell of
+// one grid lies on the same rank as the cells of the other under it).
+Mesh make_mesh(const Options& o, int rank, int ranks, long factor = 1) {
   Mesh m;
   double h[3];
-  for (int k = 0; k < 3; ++k) h[k] = (o.hi[k] - o.lo[k]) / o.cells[k];
-  const long i0 = o.cells[0] * rank / ranks, i1 = o.cells[0] * (rank + 1) / ranks;
+  long n[3];
+  for (int k = 0; k < 3; ++k) {
+    n[k] = factor * o.cells[k];
+    h[k] = (o.hi[k] - o.lo[k]) / n[k];
+  }
+  const long i0 = factor * (o.cells[0] * rank / ranks), i1 = factor * (o.cells[0] * (rank + 1) / ranks);
   for (long i = i0; i < i1; ++i)
-    for (long j = 0; j < o.cells[1]; ++j)
-      for (long k = 0; k < o.cells[2]; ++k) {
+    for (long j = 0; j < n[1]; ++j)
+      for (long k = 0; k < n[2]; ++k) {
         const long ijk[3] = {i, j, k};
         for (int a = 0; a < 3; ++a) {
           const double lo = o.lo[a] + ijk[a] * h[a];
@@ -212,7 +223,8 @@ bool read_state(const std::string& path, cpl::SolidCellFields& s, std::vector<do
 class DummyFluid {
  public:
   DummyFluid(const Options& o, MPI_Comm app, cpl::FluidEndpoint& endpoint, int rank, int ranks)
-      : o_(o), app_(app), endpoint_(endpoint), rank_(rank), mesh_(make_mesh(o, rank, ranks)), cells_(mesh_.view()) {
+      : o_(o), app_(app), endpoint_(endpoint), rank_(rank), ranks_(ranks), mesh_(make_mesh(o, rank, ranks)),
+        cells_(mesh_.view()) {
     const std::size_t n = cells_.n;
     solid_.alpha.assign(n, 0.0);
     solid_.us.assign(3 * n, 0.0);
@@ -249,7 +261,12 @@ class DummyFluid {
         return t;
       }
       if (index == o_.fail_step) cpl::abort_job("tfsi fluid dummy", "fault injected by --fail-step", 9);
-      endpoint_.exchange(h, sent_velocity(), cells_, solid_);
+      const bool remeshed = o_.remesh_every > 0 && index > 0 && index % o_.remesh_every == 0;
+      if (remeshed) {
+        remesh();
+        velocity_at(t);
+      }
+      endpoint_.exchange(h, sent_velocity(), cells_, solid_, remeshed);
       solve();
       t += o_.dt;
     }
@@ -264,6 +281,38 @@ class DummyFluid {
     }
   }
 
+  // The other grid (factor 1 <-> 2); each new cell takes the coupling fields of the old cell under its centre.
+  void remesh() {
+    factor_ = factor_ == 1 ? 2 : 1;
+    Mesh m = make_mesh(o_, rank_, ranks_, factor_);
+    const std::size_t n = m.volume.size();
+    cpl::SolidCellFields s;
+    s.alpha.resize(n);
+    s.us.resize(3 * n);
+    s.g.resize(n);
+    std::vector<double> c(n);
+    const long old_factor = factor_ == 1 ? 2 : 1;
+    long dims[3], i0 = old_factor * (o_.cells[0] * rank_ / ranks_);
+    for (int k = 0; k < 3; ++k) dims[k] = old_factor * o_.cells[k];
+    for (std::size_t i = 0; i < n; ++i) {
+      long ijk[3];
+      for (int k = 0; k < 3; ++k)
+        ijk[k] = std::clamp(static_cast<long>((m.centre[3 * i + k] - o_.lo[k]) / (o_.hi[k] - o_.lo[k]) * dims[k]), 0L,
+                            dims[k] - 1);
+      const std::size_t old = static_cast<std::size_t>(((ijk[0] - i0) * dims[1] + ijk[1]) * dims[2] + ijk[2]);
+      s.alpha[i] = solid_.alpha[old];
+      s.g[i] = solid_.g[old];
+      c[i] = c_[old];
+      for (int k = 0; k < 3; ++k) s.us[3 * i + k] = solid_.us[3 * old + k];
+    }
+    mesh_ = std::move(m);
+    cells_ = mesh_.view();
+    solid_ = std::move(s);
+    c_ = std::move(c);
+    u_.assign(3 * n, 0.0);
+    sent_.assign(3 * n, 0.0);
+  }
+
   cpl::StepHeader header(long index, double t) {
     cpl::StepHeader h;
     h.time_index = static_cast<double>(index);
@@ -273,6 +322,7 @@ class DummyFluid {
     h.solid_cells = static_cast<double>(forcing_.solid_cells);
     for (int k = 0; k < 3; ++k) h.fluid_force[k] = forcing_.force[k];
     h.fluid_power = forcing_.power;
+    h.solid_volume = forcing_.solid_volume;
     if (o_.write_interval > 0 && index > 0) {
       const double k = (t - o_.start) / o_.write_interval;
       h.write_time = std::fabs(k - std::round(k)) < 1e-6 ? 1 : 0;
@@ -306,23 +356,26 @@ class DummyFluid {
   cpl::ForcingSums measure() const {
     const cpl::ForcingSums local = cpl::forcing_sums(cells_.n, u_.data(), solid_.us.data(), c_.data(),
                                                      solid_.alpha.data(), mesh_.volume.data());
-    double sums[5] = {local.force[0], local.force[1], local.force[2], local.power, static_cast<double>(local.solid_cells)};
-    double global[5];
+    double sums[6] = {local.force[0], local.force[1], local.force[2], local.power, static_cast<double>(local.solid_cells),
+                      local.solid_volume};
+    double global[6];
     cpl::ForcingSums f;
-    MPI_Allreduce(sums, global, 5, MPI_DOUBLE, MPI_SUM, app_);
+    MPI_Allreduce(sums, global, 6, MPI_DOUBLE, MPI_SUM, app_);
     MPI_Allreduce(&local.slip, &f.slip, 1, MPI_DOUBLE, MPI_MAX, app_);
     for (int k = 0; k < 3; ++k) f.force[k] = global[k];
     f.power = global[3];
     f.solid_cells = static_cast<long>(global[4]);
+    f.solid_volume = global[5];
     return f;
   }
 
   const Options& o_;
   MPI_Comm app_;
   cpl::FluidEndpoint& endpoint_;
-  int rank_;
-  const Mesh mesh_;
-  const cpl::LocalCells cells_;
+  int rank_, ranks_;
+  long factor_ = 1;  // the grid: --cells times this
+  Mesh mesh_;
+  cpl::LocalCells cells_;
   cpl::SolidCellFields solid_;
   std::vector<double> u_, c_, sent_;
   cpl::ForcingSums forcing_;

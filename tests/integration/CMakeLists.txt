@@ -36,6 +36,12 @@ add_test(NAME integration.failure.guards COMMAND ${py} ${script} --tfsi ${tfsi} 
 add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tfsi} --work ${work}/bad badconfig)
 add_test(NAME integration.sweep.skeleton
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_skeleton.py ${tfsi} ${work}/sweep)
+# Adaptive refinement that follows a prescribed body across a coarse mesh (refinement_test.py): about 10 s each.
+foreach(scenario follow restart check)
+  add_test(NAME integration.refinement.${scenario}
+           COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/refinement_test.py --tfsi ${tfsi} --work ${work}/refinement_${scenario}
+                   ${scenario})
+endforeach()
 get_property(itests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${itests} PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 

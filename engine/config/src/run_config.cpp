@@ -306,6 +306,15 @@ RunConfig build(const YAML::Node& r, const fs::path& file) {
   c.forcing = build_forcing(r["forcing"]);
   c.pd = build_pd(r["pd"]);
   c.diagnostics = build_diagnostics(r["diagnostics"]);
+  if (const YAML::Node rf = r["refinement"]) {
+    RefinementSection f;
+    f.levels = rf["levels"].as<int>();
+    f.interval = rf["interval"].as<int>();
+    f.buffer_layers = rf["buffer_layers"].as<int>();
+    if (rf["lead_time"]) f.lead_time = rf["lead_time"].as<double>();
+    f.max_cells = rf["max_cells"].as<long>();
+    c.refinement = f;
+  }
   for (const auto& b : r["bodies"]) c.bodies.push_back(build_body(b));
   if (r["coupling"]["solid_force"].as<std::string>() == "auto")
     for (const auto& b : c.bodies) c.coupling.reaction_force = c.coupling.reaction_force || b.kind == BodyKind::Deformable;
@@ -465,6 +474,17 @@ void emit_sections(YAML::Emitter& e, const RunConfig& c) {
   e << YAML::Key << "fluid" << YAML::Value << YAML::BeginMap;
   emit_num(e, "rho", c.fluid.rho);
   e << YAML::EndMap;
+
+  if (c.refinement) {
+    const RefinementSection& f = *c.refinement;
+    e << YAML::Key << "refinement" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "levels" << YAML::Value << f.levels;
+    e << YAML::Key << "interval" << YAML::Value << f.interval;
+    e << YAML::Key << "buffer_layers" << YAML::Value << f.buffer_layers;
+    if (f.lead_time > 0) emit_num(e, "lead_time", f.lead_time);
+    e << YAML::Key << "max_cells" << YAML::Value << f.max_cells;
+    e << YAML::EndMap;
+  }
 
   e << YAML::Key << "diagnostics" << YAML::Value << YAML::BeginMap;
   if (c.diagnostics.reference_velocity) emit_num(e, "reference_velocity", *c.diagnostics.reference_velocity);

@@ -65,6 +65,7 @@ ForcingSums forcing_sums(std::size_t n, const double* U, const double* Us, const
       out.slip = std::max(out.slip, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
       ++out.solid_cells;
     }
+    out.solid_volume += alpha[i] * V[i];
     if (c[i] > 0) {
       const double f[3] = {c[i] * (us[0] - u[0]), c[i] * (us[1] - u[1]), c[i] * (us[2] - u[2])};
       for (int k = 0; k < 3; ++k) out.force[k] += f[k] * V[i];

@@ -1,5 +1,6 @@
 #include "tfsi/coupling/fluid_endpoint.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace tfsi::coupling {
@@ -70,8 +71,31 @@ void FluidEndpoint::regroup(const LocalCells& cells) {
   regroup_next_ = false;
 }
 
-bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out) {
-  if (regroup_next_) regroup(cells);
+void FluidEndpoint::mark_exchanged(double* flag, std::size_t n) const {
+  std::fill(flag, flag + n, 0.0);
+  for (const std::vector<long>& list : cell_lists_)
+    for (const long i : list)
+      if (static_cast<std::size_t>(i) < n) flag[i] = 1.0;
+}
+
+void FluidEndpoint::remesh(StepHeader h, const LocalCells& cells) {
+  wait_pending();
+  h.command = static_cast<double>(Command::remesh);
+  h.n_cells = 0;
+  const auto head = h.pack();
+  const std::vector<std::vector<double>> sends(engine_ranks(), std::vector<double>(head.begin(), head.end()));
+  send_all(inter_, sends, tag_velocity, timeout(), "the engine (mesh changed)");
+  regroup(cells);
+  have_solid_ = false;  // a static scene answers the step on the new cells too
+}
+
+bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
+                             bool mesh_changed) {
+  // An engine-requested regroup reads the current cells, so it serves a changed mesh as well.
+  if (regroup_next_)
+    regroup(cells);
+  else if (mesh_changed)
+    remesh(h, cells);
   const int n_engine = engine_ranks();
   std::vector<std::vector<double>> sends(n_engine), recvs(n_engine);
   for (int e = 0; e < n_engine; ++e) {
@@ -117,10 +141,13 @@ void FluidEndpoint::wait_pending() {
   pending_sends_.clear();
 }
 
-void FluidEndpoint::stop(StepHeader h, const LocalCells& cells) {
+void FluidEndpoint::stop(StepHeader h, const LocalCells& cells, bool mesh_changed) {
   wait_pending();
   // The engine regroups right after flagging it, also after the last step: answer that phase first.
-  if (regroup_next_) regroup(cells);
+  if (regroup_next_)
+    regroup(cells);
+  else if (mesh_changed)
+    remesh(h, cells);
   h.command = static_cast<double>(Command::stop);
   const auto head = h.pack();
   const int n_engine = engine_ranks();

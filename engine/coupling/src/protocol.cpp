@@ -32,7 +32,7 @@ int ranks_on_this_node() {
 
 std::array<double, header_size> StepHeader::pack() const {
   return {command, time_index, time, dt, regroup, n_cells, solid_slip, solid_cells,
-          fluid_force[0], fluid_force[1], fluid_force[2], fluid_power, write_time, stop_request};
+          fluid_force[0], fluid_force[1], fluid_force[2], fluid_power, write_time, stop_request, solid_volume};
 }
 
 StepHeader StepHeader::unpack(const double* p) {
@@ -49,6 +49,7 @@ StepHeader StepHeader::unpack(const double* p) {
   h.fluid_power = p[11];
   h.write_time = p[12];
   h.stop_request = p[13];
+  h.solid_volume = p[14];
   return h;
 }
 

@@ -165,6 +165,16 @@ struct CouplingSection {
   InternalFluid internal_fluid = InternalFluid::Rigid;  // reaction: how the inner fluid's inertia is removed
 };
 
+// refinement: adaptive refinement of the fluid mesh around the bodies (dynamicRefineFvMesh).
+struct RefinementSection {
+  int levels = 2;          // maxRefinement below the base cells
+  int interval = 2;        // fluid steps between refinement passes
+  int buffer_layers = 2;   // nBufferLayers
+  double lead_time = 0;    // s; 0: derived, 2 (levels + 1) interval dt (needs the fluid's dt: lead(dt))
+  long max_cells = 20000000;
+  double lead(double dt) const { return lead_time > 0 ? lead_time : 2.0 * (levels + 1) * interval * dt; }
+};
+
 struct FluidSection {
   double rho = 0.0;  // kg/m^3
 };
@@ -230,6 +240,7 @@ struct RunConfig {
   ForcingSection forcing;
   PdSection pd;
   DiagnosticsSection diagnostics;
+  std::optional<RefinementSection> refinement;  // none: the fluid mesh does not change
   std::vector<BodySpec> bodies;
   std::vector<WallSpec> walls;
 };

@@ -54,12 +54,14 @@ void reaction_velocity(std::size_t n, const double* U, const double* Us, const d
 
 // After a solve, on this fluid rank (the caller sums over ranks, max for the slip): the slip max |U - U_s| over
 // cells with alpha >= 0.999 and their count, and the force and power the direct forcing put into the fluid,
-// f_P = c_P (U_s - U) with c the coefficient over the cell volume (per unit density): sum f V, sum (U . f) V.
+// f_P = c_P (U_s - U) with c the coefficient over the cell volume (per unit density): sum f V, sum (U . f) V;
+// and the solid volume sum alpha V.
 struct ForcingSums {
   double slip = 0;
   long solid_cells = 0;
   double force[3] = {0, 0, 0};
   double power = 0;
+  double solid_volume = 0;
 };
 ForcingSums forcing_sums(std::size_t n, const double* U, const double* Us, const double* c, const double* alpha,
                          const double* V);

@@ -58,16 +58,27 @@ class FluidEndpoint {
   // reaction velocity with the reaction force) to the engine ranks and receives their solid fields into
   // `out` (sized to the local cells). Returns false when nothing new arrived: a static scene is answered only
   // once, after which u goes to the engine for its diagnostics while the fluid goes on.
-  bool exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out);
+  // mesh_changed (collective: the same on every fluid rank): the mesh changed topology since the last step
+  // (adaptive refinement), so `cells` are new: the engine is told (Command::remesh) and regroups on them first.
+  bool exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
+                bool mesh_changed = false);
+
+  // 1 for every local cell some engine rank exchanges (it overlaps an active box: the bodies grown by the
+  // active margin and, with refinement, by the lead ahead of their motion), 0 elsewhere: the field the mesh
+  // refines on (n = the local cells of the last regroup).
+  void mark_exchanged(double* flag, std::size_t n) const;
 
   // The engine asked to end the run after the next step (run.stop_when: bodies_left).
   bool stop_requested() const { return stop_requested_; }
 
-  // The end of the run: the stop message and the engine's acknowledgement (answering a regroup first).
-  void stop(StepHeader h, const LocalCells& cells);
+  // The end of the run: the stop message and the engine's acknowledgement (answering a regroup first). With
+  // mesh_changed the engine regroups on the new cells first, so that its last checkpoint holds the region the
+  // uninterrupted run would have announced on this mesh.
+  void stop(StepHeader h, const LocalCells& cells, bool mesh_changed = false);
 
  private:
   void wait_pending();
+  void remesh(StepHeader h, const LocalCells& cells);
 
   MPI_Comm app_, inter_;
   EngineHello engine_;

@@ -21,6 +21,8 @@
 //              With EngineHello::static_solid the engine answers only the first step (the fields never change).
 //              An answer with StepHeader::stop_request asks the fluid to end the run after its next step
 //              (run.stop_when: bodies_left).
+//   remesh     a header whose command is Command::remesh, when the fluid's mesh has changed (adaptive refinement):
+//              a regroup phase on the new cells follows, then the step; a static scene answers that step again.
 //   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
 //
 // A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
@@ -36,7 +38,7 @@
 
 namespace tfsi::coupling {
 
-constexpr int protocol_version = 5;
+constexpr int protocol_version = 6;
 constexpr int fluid_app = 0;   // MPI_APPNUM of the fluid program (launched first)
 constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 
@@ -44,11 +46,13 @@ constexpr int engine_app = 1;  // MPI_APPNUM of the engine
 constexpr int geometry_stride = 10;  // centre(3) volume(1) bbox min(3) bbox max(3)
 constexpr int velocity_stride = 3;   // u_f(3)
 constexpr int solid_stride = 5;      // sum_j alpha_j w_ij, sum_j (alpha u_s)_j w_ij (3), sum_j w_ij
-constexpr int header_size = 14;      // doubles at the head of every step message
+constexpr int header_size = 15;      // doubles at the head of every step message
 constexpr int face_stride = 8;       // boundary face: patch index, centre(3), unit outward normal(3), radius
 constexpr int triangle_stride = 10;  // wall triangle: patch index, three corners (9)
 
-enum class Command : int { step = 1, stop = 2 };
+// remesh (fluid -> engine, header only): the fluid's mesh changed topology since the last step (adaptive
+// refinement); the regroup phase follows at once, on the new cells, and then this step's message.
+enum class Command : int { step = 1, stop = 2, remesh = 3 };
 
 // The sharpening g(alpha) of eq. (58) the forcing uses (cell_fields.hpp).
 enum class Sharpening : std::int32_t { none = 0, power = 1, tanh = 2 };
@@ -119,6 +123,9 @@ struct StepHeader {
   double write_time = 0;
   // engine -> fluid: 1 = end the run after the next step (every deformable body has left the domain).
   double stop_request = 0;
+  // fluid -> engine: the solid volume the forcing saw, sum_i alpha_s,i V_i over every fluid cell (B o B'(1),
+  // all fluid ranks): it equals the particles' volume on the pMesh, also across a refinement of the mesh.
+  double solid_volume = 0;
   std::array<double, header_size> pack() const;
   static StepHeader unpack(const double* p);
 };
