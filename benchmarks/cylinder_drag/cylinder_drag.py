@@ -7,14 +7,15 @@ only through the direct forcing; Cd and Cl come from the forcing itself, eq. (43
 every step. The mesh is uniform D/n (aligned with the particles) on [-2, 4] x [-2, 2] D and graded to
 the outer boundaries. A 5 % cross flow in the initial field breaks the symmetry so that shedding starts
 early. Mean Cd over the last third of the run; St from the zero crossings of Cl.
-With --amr L the mesh is D/n and refined L levels around the cylinder (docs/refinement.md: the fluid refines
+With --n N+L (or --amr L for every N) the mesh is D/N and refined L levels around the cylinder (docs/refinement.md: the fluid refines
 the cells within coupling.active_margin of the particles, --amr-margin in D): the particles and the finest cells
 are D/(n 2^L), and the step is that of the finest cells; a 2D cell split by hexRef8 is also split across the
 depth, so the case is one base cell (D/n) deep and the cylinder's particles fill it.
 Reference: Table 1 of the paper (`benchmarks/reference/cylinder_unbounded_cd_st.csv`, grade C): Cd = 1.39
 (Re 100) and 1.37 (Re 200) for this set-up, literature 1.35-1.45 and 1.36-1.43.
 
-usage: cylinder_drag.py [--re 100] [--n 10 25] [--amr L] [--amr-margin M] [--t-end 150] [--out DIR] [--plot FILE.png]
+usage: cylinder_drag.py [--re 100] [--n 10 25 10+2] [--amr L] [--amr-margin M] [--t-end 150] [--out DIR] [--plot FILE.png]
+                        [--json FILE]
 """
 import argparse
 import os
@@ -97,10 +98,23 @@ def run_one(out, re_number, n, t_end, np_fluid, p_solver="pcg", levels=0, margin
                 cells_t=d["fluid_cells"], steps=len(d))
 
 
+def mesh_spec(text):
+    """--n item: "N" (uniform D/N) or "N+L" (D/N refined L levels around the cylinder) -> (N, L or None)."""
+    n, _, levels = text.partition("+")
+    try:
+        spec = (int(n), int(levels) if levels else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not N or N+L (integers)")
+    if spec[0] < 2 or (spec[1] is not None and not 0 <= spec[1] <= 4):
+        raise argparse.ArgumentTypeError(f"'{text}': need N >= 2 and 0 <= L <= 4")
+    return spec
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--re", type=int, nargs="+", default=[100])
-    ap.add_argument("--n", type=int, nargs="+", default=[10, 25], help="cells (and particles) per diameter")
+    ap.add_argument("--n", type=mesh_spec, nargs="+", default=[(10, None), (25, None)],
+                    help="cells (and particles) per diameter: N uniform, N+L refined L levels around the cylinder")
     ap.add_argument("--amr", type=int, default=0, metavar="L",
                     help="refine L levels around the cylinder (adaptive refinement; --n is then the base mesh)")
     ap.add_argument("--amr-margin", type=float, default=None, metavar="M",
@@ -111,6 +125,7 @@ def main():
     ap.add_argument("--p-solver", choices=sorted(fc.P_SOLVERS), default="pcg",
                     help="pressure solver (the same solution to the tolerance; gamg was slower than pcg at D/50)")
     ap.add_argument("--plot", default="")
+    ap.add_argument("--json", default="", help="write the result table as JSON")
     ap.add_argument("--assert-cd", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                     help="exit 1 unless every mean Cd lies in [LO, HI] (CI)")
     ap.add_argument("--assert-st", type=float, nargs=2, default=None, metavar=("LO", "HI"),
@@ -121,12 +136,18 @@ def main():
     print(f"{'case':16s} {'cells':>7s} {'steps':>6s} {'mean Cd':>8s} {'paper':>6s} {'rel err':>8s} {'St':>6s} "
           f"{'wall s':>7s} {'cores':>5s}")
     for re_number in a.re:
-        for n in a.n:
-            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid, a.p_solver, a.amr, a.amr_margin)
+        for n, levels in a.n:
+            r = run_one(a.out, re_number, n, a.t_end, a.np_fluid, a.p_solver, a.amr if levels is None else levels,
+                        a.amr_margin)
+            r["run_dir"] = os.path.join(a.out, r["name"])
             rows.append(r)
             ref = PAPER.get(re_number, float("nan"))
             print(f"{r['name']:16s} {r['cells']:7d} {r['steps']:6d} {r['cd']:8.3f} {ref:6.2f} "
                   f"{(r['cd'] - ref) / ref:8.3f} {r['st']:6.3f} {r['wall_s']:7.1f} {r['cores']:5d}", flush=True)
+    if a.json:
+        import json
+        keep = ("name", "re", "n", "levels", "cells", "mean_cells", "cd", "st", "wall_s", "cores", "steps", "run_dir")
+        json.dump([{k: r[k] for k in keep} for r in rows], open(a.json, "w"), indent=1)
     if a.plot:
         import matplotlib
         matplotlib.use("Agg")

@@ -220,7 +220,7 @@ def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False, levels
     label = f"D/{n}" + (f", band D/{band_n}" if band_n else "") + (f" + {levels} levels (D/{n * 2 ** levels})"
                                                                    if levels else "")
     t_cells, n_cells = fc.cells_over_time(os.path.join(run_dir, "output", f"{name}_coupling.csv"))
-    return dict(name=name, n=n, label=label, cells=int(n_cells.max()), mean_cells=float(n_cells.mean()),
+    return dict(name=name, n=n, label=label, run_dir=run_dir, cells=int(n_cells.max()), mean_cells=float(n_cells.mean()),
                 t_cells=t_cells, n_cells=n_cells, wall_s=wall, cores=np_fluid + 1, errors=errors,
                 curves=curves, steps=round(info["t_end"] / info["dt"]))
 
@@ -503,6 +503,7 @@ def main():
     ap.add_argument("--np-fluid", type=int, default=1)
     ap.add_argument("--plot", default="")
     ap.add_argument("--error-plot", default="", help="PNG of the error against wall time")
+    ap.add_argument("--json", default="", help="write the immersed runs' results as JSON")
     ap.add_argument("--assert-rms", type=float, default=None,
                     help="exit 1 unless the median over the profiles of RMS error / profile peak is below this (CI)")
     ap.add_argument("--assert-bf-rms", type=float, nargs="+", default=None,
@@ -569,6 +570,11 @@ def main():
             for k in sorted(errs):
                 print(f"    {k[0]} phase {k[1]:3d} x/D = {k[2]:5.2f}: max |err| / peak = {errs[k][0]:.3f}, "
                       f"rms / peak = {errs[k][1]:.3f}")
+    if a.json:
+        import json
+        keep = ("name", "label", "cells", "mean_cells", "rms", "median", "bf_rms", "bf_worst", "wall_s", "cores",
+                "steps", "run_dir")
+        json.dump([{k: r.get(k) for k in keep} for r in rows], open(a.json, "w"), indent=1)
     if a.plot:
         plot_profiles(rows, bfs[-1] if bfs else None, a.plot)
     if a.error_plot and rows:

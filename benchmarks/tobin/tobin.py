@@ -854,7 +854,7 @@ def main():
         demo_report(rows[0], a.out)
     if a.json:
         keep = ("name", "ka", "flow", "cells", "particles", "dt", "steps", "t_detach", "q_detach", "phase", "q_max",
-                "dg_final", "wall_s", "cores")
+                "dg_final", "wall_s", "cores", "mean_cells", "run_dir")
         json.dump([{k: r[k] for k in keep} for r in rows], open(a.json, "w"), indent=1)
     if a.expect:
         bad = []

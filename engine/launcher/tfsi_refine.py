@@ -202,10 +202,10 @@ dynamicFvMesh   dynamicRefineFvMesh;
 dynamicRefineFvMeshCoeffs
 {{
     refineInterval  {int(r['interval'])};
-    field           tfsi_refine;        // 1 on the cells the coupling exchanges (tfsiCoupling)
-    lowerRefineLevel 0.5;
+    field           tfsi_refine;        // 1 on the cells the coupling exchanges, 0.5 on their neighbours (tfsiCoupling)
+    lowerRefineLevel 0.75;              // refine the exchanged cells
     upperRefineLevel 1.5;
-    unrefineLevel   0.5;
+    unrefineLevel   0.25;               // unrefine only away from them
     nBufferLayers   {int(r['buffer_layers'])};
     maxRefinement   {int(r['levels'])};
     maxCells        {int(r['max_cells'])};

@@ -610,6 +610,7 @@ class CoupledRun {
     r.steps = step_;
     r.end_time = s.fluid.time;
     r.regroups = regroups_;
+    r.remeshes = remeshes_;
     r.solid_slip = s.fluid.solid_slip;
     r.solid_cells = s.fluid.solid_cells;
     r.outputs = output_->outputs_written();

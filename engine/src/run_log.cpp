@@ -115,12 +115,13 @@ void write_summary(const std::string& path, const RunSummary& s) {
                 "{\n  \"run\": \"%s\",\n  \"fluid_ranks\": %d,\n  \"engine_ranks\": %d,\n"
                 "  \"fluid_cells\": %.0f,\n  \"fluid_volume\": %.15g,\n  \"exchanged_cells\": %ld,\n"
                 "  \"particles\": %zu,\n  \"steps\": %ld,\n  \"end_time\": %.12g,\n  \"regroups\": %d,\n"
+                "  \"remeshes\": %ld,\n"
                 "  \"solid_slip_final\": %.12g,\n  \"solid_cells\": %.0f,\n  \"outputs\": %zu,\n"
                 "  \"surface_damage_final\": %.8g,\n  \"detach_time\": %.8g,\n  \"max_damage_final\": %.8g,\n"
                 "  \"cost_fluid_s\": %.4f,\n  \"cost_transfer_s\": %.4f,\n  \"cost_pd_s\": %.4f,\n"
                 "  \"cost_other_s\": %.4f,\n  \"wall_s\": %.3f,\n  \"stopped_by\": \"%s\",\n",
                 s.run.c_str(), s.fluid_ranks, s.engine_ranks, s.fluid_cells, s.fluid_volume, s.exchanged_cells,
-                s.particles, s.steps, s.end_time, s.regroups, s.solid_slip, s.solid_cells, s.outputs, s.surface_damage,
+                s.particles, s.steps, s.end_time, s.regroups, s.remeshes, s.solid_slip, s.solid_cells, s.outputs, s.surface_damage,
                 s.detach_time, s.max_damage, c[CostSplit::wait], c[CostSplit::transfer], c[CostSplit::pd],
                 c[CostSplit::other], s.wall_s, s.stopped_by.c_str());
   js << buf << (s.exits_json.empty() ? "  \"exits\": null" : s.exits_json) << "\n}\n";

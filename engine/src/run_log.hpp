@@ -83,6 +83,7 @@ struct RunSummary {
   long steps = 0;
   double end_time = 0;
   int regroups = 0;
+  long remeshes = 0;  // of the regroups: those because the fluid's mesh changed (adaptive refinement)
   double solid_slip = 0, solid_cells = 0;
   std::size_t outputs = 0;
   double surface_damage = 0, detach_time = -1, max_damage = 0;

@@ -99,7 +99,12 @@ void Foam::tfsiAdapter::markRefinement()
 {
     if (!mesh_.foundObject<volScalarField>("tfsi_refine")) return;
     volScalarField& refine = mesh_.lookupObjectRef<volScalarField>("tfsi_refine");
-    endpoint_->mark_exchanged(refine.primitiveFieldRef().data(), refine.size());
+    static_assert(sizeof(label) == sizeof(int), "labels are ints");
+    endpoint_->mark_exchanged
+    (
+        refine.primitiveFieldRef().data(), refine.size(), mesh_.owner().cdata(), mesh_.neighbour().cdata(),
+        mesh_.nInternalFaces()
+    );
     refine.correctBoundaryConditions();
 }
 

@@ -37,7 +37,7 @@ add_test(NAME integration.failure.bad_config COMMAND ${py} ${script} --tfsi ${tf
 add_test(NAME integration.sweep.skeleton
          COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_skeleton.py ${tfsi} ${work}/sweep)
 # Adaptive refinement that follows a prescribed body across a coarse mesh (refinement_test.py): about 10 s each.
-foreach(scenario follow restart check)
+foreach(scenario follow restart static check)
   add_test(NAME integration.refinement.${scenario}
            COMMAND ${py} ${CMAKE_CURRENT_SOURCE_DIR}/refinement_test.py --tfsi ${tfsi} --work ${work}/refinement_${scenario}
                    ${scenario})

@@ -14,10 +14,13 @@ the cells the coupling exchanges down to d_p and unrefines those the body has le
              N = 2 fluid ranks give the same cell counts and the same force history to solver tolerance
   restart    the run stopped at a written time with a refined mesh and continued with tfsi run --restart: the
              same cell count at every step and the same force history as the uninterrupted run
+  static     a static sphere (the engine answers only the first step, and the steps after each mesh change): the mesh
+             refines around it in the first passes, then stays; every covered cell at the finest level and the solid
+             volume the particles' at every step after the first refinement
   check      tfsi check refuses a mesh with non-hexahedral cells and particles finer than the finest level, naming
              the key, before anything runs (exit 2)
 
-usage: refinement_test.py --tfsi BUILD/bin/tfsi --work DIR follow|restart|check
+usage: refinement_test.py --tfsi BUILD/bin/tfsi --work DIR follow|restart|static|check
 """
 import argparse
 import csv
@@ -113,17 +116,19 @@ boundaryField { walls { type zeroGradient; } outlet { type fixedValue; value uni
     return case
 
 
-def write_config(path, **refinement):
+def write_config(path, kind="prescribed", **refinement):
     cfg = {
         "version": 1,
         "run": {"name": "amr", "output_dir": "output", "progress": "plain"},
         "fluid": {"rho": 1000},
         "particles": {"spacing": DP},
         "refinement": {"levels": 2, "interval": 2, "buffer_layers": 1, **refinement},
-        "bodies": [{"name": "sphere", "kind": "prescribed",
+        "bodies": [{"name": "sphere", "kind": kind,
                     "shape": {"type": "sphere", "centre": [X0, NY * BASE / 2, NZ * BASE / 2], "radius": RADIUS},
                     "motion": {"velocity": [SPEED, 0, 0]}}],
     }
+    if kind == "static":
+        del cfg["bodies"][0]["motion"]
     yaml.safe_dump(cfg, open(path, "w"))
     return path
 
@@ -286,6 +291,31 @@ def scenario_restart(tfsi, work):
     check(d < 1e-6, f"the same force history after the restart (largest difference {d:.2e} of the peak)")
 
 
+def scenario_static(tfsi, work):
+    case = write_case(os.path.join(work, "case"), end_time=0.02)
+    config = write_config(os.path.join(work, "static.yaml"), kind="static")
+    out = os.path.join(work, "run")
+    p, wall = run(tfsi, out, case, config)
+    check(p.returncode == 0, f"the static refining run exits 0 in {wall:.1f} s ({p.stderr.strip()[-400:]})")
+    if p.returncode != 0:
+        return
+    r = rows(out)
+    cells = np.array([float(x["fluid_cells"]) for x in r])
+    last_change = int(np.nonzero(np.diff(cells))[0].max()) + 1 if np.any(np.diff(cells)) else 0
+    check(cells[-1] > 2 * cells[0] and last_change <= 6,
+          f"the mesh refines in the first passes and then stays ({cells[0]:.0f} -> {cells[-1]:.0f} cells, last "
+          f"change at step {last_change})")
+    x, level, alpha = cell_data(os.path.join(out, "case"), time_dirs(os.path.join(out, "case"))[-1][1])
+    check(np.all(level[alpha > 0] == 2), f"every cell the sphere covers ({int((alpha > 0).sum())}) is at the finest "
+                                         f"level")
+    n_particles = int(re.search(r'"particles":\s*(\d+)', open(os.path.join(out, "output", "amr_summary.json")).read()).group(1))
+    vp = n_particles * DP ** 3
+    vol = np.array([float(x["solid_volume"]) for x in r[last_change + 1:]])
+    worst = np.abs(vol - vp).max() / vp
+    check(worst < 1e-9, f"after the refinement, sum alpha_s V = the particles' volume (largest relative difference "
+                        f"{worst:.2e}): the engine answered the steps on the new meshes")
+
+
 def scenario_check(tfsi, work):
     case = write_case(os.path.join(work, "case"))
     fine = write_config(os.path.join(work, "fine.yaml"), levels=1)
@@ -318,10 +348,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tfsi", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("scenario", choices=["follow", "restart", "check"])
+    ap.add_argument("scenario", choices=["follow", "restart", "static", "check"])
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
-    {"follow": scenario_follow, "restart": scenario_restart, "check": scenario_check}[a.scenario](a.tfsi, a.work)
+    {"follow": scenario_follow, "restart": scenario_restart, "static": scenario_static,
+     "check": scenario_check}[a.scenario](a.tfsi, a.work)
     print("FAILED: " + "; ".join(failures) if failures else "all checks passed")
     sys.exit(1 if failures else 0)
 

@@ -71,11 +71,18 @@ void FluidEndpoint::regroup(const LocalCells& cells) {
   regroup_next_ = false;
 }
 
-void FluidEndpoint::mark_exchanged(double* flag, std::size_t n) const {
+void FluidEndpoint::mark_exchanged(double* flag, std::size_t n, const int* owner, const int* neighbour,
+                                   std::size_t n_faces) const {
   std::fill(flag, flag + n, 0.0);
   for (const std::vector<long>& list : cell_lists_)
     for (const long i : list)
-      if (static_cast<std::size_t>(i) < n) flag[i] = 1.0;
+      if (static_cast<std::size_t>(i) < n) flag[i] = refine_exchanged;
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    double& a = flag[owner[f]];
+    double& b = flag[neighbour[f]];
+    if (a == refine_exchanged && b == 0.0) b = refine_keep;
+    else if (b == refine_exchanged && a == 0.0) a = refine_keep;
+  }
 }
 
 void FluidEndpoint::remesh(StepHeader h, const LocalCells& cells) {

@@ -63,10 +63,13 @@ class FluidEndpoint {
   bool exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
                 bool mesh_changed = false);
 
-  // 1 for every local cell some engine rank exchanges (it overlaps an active box: the bodies grown by the
-  // active margin and, with refinement, by the lead ahead of their motion), 0 elsewhere: the field the mesh
-  // refines on (n = the local cells of the last regroup).
-  void mark_exchanged(double* flag, std::size_t n) const;
+  // The field the mesh refines on (n = the local cells of the last regroup): refine_exchanged (1) for every
+  // local cell some engine rank exchanges (it overlaps an active box: the bodies grown by the active margin and,
+  // with refinement, by the lead ahead of their motion), refine_keep (0.5) for their face neighbours (the
+  // n_faces interior faces owner[f] | neighbour[f]), 0 elsewhere. dynamicRefineFvMesh refines above 0.75 and
+  // unrefines where every cell around a split point is below 0.25 (the dynamicMeshDict tfsi run writes): the
+  // layer kept stops a cell at the edge of a box from being split and merged on alternate passes.
+  void mark_exchanged(double* flag, std::size_t n, const int* owner, const int* neighbour, std::size_t n_faces) const;
 
   // The engine asked to end the run after the next step (run.stop_when: bodies_left).
   bool stop_requested() const { return stop_requested_; }

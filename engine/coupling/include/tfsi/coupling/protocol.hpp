@@ -50,6 +50,10 @@ constexpr int header_size = 15;      // doubles at the head of every step messag
 constexpr int face_stride = 8;       // boundary face: patch index, centre(3), unit outward normal(3), radius
 constexpr int triangle_stride = 10;  // wall triangle: patch index, three corners (9)
 
+// Values of the refinement field (FluidEndpoint::mark_exchanged).
+constexpr double refine_exchanged = 1.0;
+constexpr double refine_keep = 0.5;
+
 // remesh (fluid -> engine, header only): the fluid's mesh changed topology since the last step (adaptive
 // refinement); the regroup phase follows at once, on the new cells, and then this step's message.
 enum class Command : int { step = 1, stop = 2, remesh = 3 };
