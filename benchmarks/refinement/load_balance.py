@@ -8,7 +8,10 @@ prints, at every written time, each rank's cells, and for the whole run the wall
 step (the engine's cost line). The peer is the same case on a uniform mesh of the base cells, N = 1 and 2, whose
 slabs hold equal cell counts.
 
-usage: load_balance.py [--base 48 12 12] [--levels 2] [--t-end 0.1] [--out DIR]
+--split y cuts the box across the sphere's path instead (two slabs along y, the plane through the sphere), so that
+both ranks hold half of the refined region all the way.
+
+usage: load_balance.py [--base 48 12 12] [--levels 2] [--t-end 0.1] [--split x|y] [--out DIR]
 """
 import argparse
 import os
@@ -23,7 +26,7 @@ import foamcase as fc  # noqa: E402
 DP = 0.5e-3  # particles and the finest cells
 
 
-def make_case(case, base, levels, t_end, dt):
+def make_case(case, base, levels, t_end, dt, split="x"):
     h = DP * 2 ** levels
     lx, ly, lz = (n * h for n in base)
     fc.write(f"{case}/system/blockMeshDict", fc.HEADER % ("dictionary", "blockMeshDict") + f"""
@@ -37,6 +40,9 @@ boundary
 """)
     fc.control_dict(case, t_end, dt, "runTime", t_end / 4)
     fc.write_common(case, 1e-5)
+    if split == "y":
+        fc.write(f"{case}/system/decomposeParDict", fc.HEADER % ("dictionary", "decomposeParDict") +
+                 "numberOfSubdomains 2; method simple; coeffs { n (1 2 1); }\n")
     fc.write(f"{case}/0/U", fc.HEADER % ("volVectorField", "U") + """
 dimensions [0 1 -1 0 0 0 0]; internalField uniform (0 0 0);
 boundaryField { walls { type noSlip; } outlet { type inletOutlet; inletValue uniform (0 0 0); value uniform (0 0 0); } }
@@ -80,6 +86,7 @@ def main():
     ap.add_argument("--base", type=int, nargs=3, default=[48, 12, 12], help="base cells along x, y, z")
     ap.add_argument("--levels", type=int, default=2)
     ap.add_argument("--t-end", type=float, default=0.1)
+    ap.add_argument("--split", choices=["x", "y"], default="x", help="the direction of the two slabs (N = 2)")
     ap.add_argument("--out", default=os.path.join(fc.REPO, "build", "benchmarks", "refinement_balance"))
     a = ap.parse_args()
     speed = 0.2
@@ -92,11 +99,11 @@ def main():
     print(f"{'mesh':10s} {'N':>2s} {'wall s':>7s} {'fluid ms/step':>13s} {'cells per rank at the written times'}")
     for levels in (0, a.levels):
         for nf in (1, 2):
-            name = f"lb_l{levels}_n{nf}"
+            name = f"lb_l{levels}_n{nf}" + (f"_{a.split}" if nf > 1 and a.split != "x" else "")
             src = os.path.join(a.out, name + "_src")
             shutil.rmtree(src, ignore_errors=True)
             # levels 0: the uniform mesh of the base cells (its particles are the base cells too)
-            make_case(os.path.join(src, "case"), a.base, a.levels, a.t_end, dt)
+            make_case(os.path.join(src, "case"), a.base, a.levels, a.t_end, dt, a.split)
             make_config(os.path.join(src, "run.yaml"), name, levels, centre, radius, speed,
                         DP if levels else h)
             run_dir = os.path.join(a.out, name)

@@ -532,7 +532,7 @@ def run_one(a, ka, flow):
     if a.influence is not None:
         tag += "_" + a.influence
     if a.amr:
-        tag += f"_amr{a.amr}"
+        tag += f"_amr{a.amr}" + (f"b{a.amr_buffer}" if a.amr_buffer != 2 else "")
     name = "demo" if a.demo else f"tobin_{tag}"
     src = os.path.join(a.out, "src" if a.demo else name + "_src")
     shutil.rmtree(src, ignore_errors=True)
@@ -552,7 +552,7 @@ def run_one(a, ka, flow):
                 relaxation=a.w, internal_fluid=a.internal_fluid, stop_when=a.stop_when, reaction_time=a.reaction_time,
                 wall_patches=a.wall_from_mesh, clot_stl=write_clot_stl(src) if a.clot_stl else None,
                 reading=a.adhesion_reading, influence=a.influence, rho=fluid_rho(a.fluid),
-                extra=fc.refinement_yaml(a.amr, interval=a.amr_interval))
+                extra=fc.refinement_yaml(a.amr, interval=a.amr_interval, buffer_layers=a.amr_buffer))
     run_dir = a.out if a.demo else os.path.join(a.out, name)
     if a.write_only:
         print(f"{name}: wrote {src} ({info['cells']} cells, dt = {dt:g} s); run with\n"
@@ -728,6 +728,7 @@ def main():
                     help="adaptive refinement: a base mesh of --n / 2^L cells per quarter circumference and 2^L --dx "
                          "axially, refined L levels around the clot as it moves (docs/refinement.md)")
     ap.add_argument("--amr-interval", type=int, default=2, help="--amr: fluid steps between refinement passes")
+    ap.add_argument("--amr-buffer", type=int, default=2, help="--amr: cells of 2:1 buffer around the refined region")
     ap.add_argument("--courant", type=float, default=0.6, help="Courant number of the default time step")
     ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--stability", type=float, default=1.0,

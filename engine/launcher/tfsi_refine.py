@@ -139,9 +139,9 @@ def dynamic_mesh_type(case):
 
 def refinement_of(config):
     cfg = yaml.safe_load(open(config)) or {}
-    r = cfg.get("refinement")
-    if r is None:
-        return None, cfg
+    r = cfg.get("refinement") if isinstance(cfg, dict) else None
+    if not isinstance(r, dict):
+        return None, cfg  # none, or not a map: the engine's check of the config reports the latter
     return {**DEFAULTS, **r}, cfg
 
 
@@ -168,8 +168,11 @@ def check(case, config):
         out.append(f"{shown}: {int(not_hex.sum())} of {len(faces)} cells are not hexahedra (6 faces of 4 points): "
                    f"refinement (dynamicRefineFvMesh, hexRef8) splits hexahedra only; mesh the case with hexahedra "
                    f"(blockMesh, or snappyHexMesh with its cellLevel) or remove `refinement:` from {config}")
-    levels = int(r["levels"])
-    dp = float(cfg["particles"]["spacing"])
+    try:
+        levels = int(r["levels"])
+        dp = float((cfg.get("particles") or {})["spacing"])
+    except (KeyError, TypeError, ValueError):
+        return out  # the engine's check names what is wrong with the config
     finest = size.min() / 2 ** levels
     coarsest = size.max() / 2 ** levels
     if dp * COARSEST_RATIO < finest:
@@ -179,8 +182,8 @@ def check(case, config):
                    f"{COARSEST_RATIO} particles.spacing = {COARSEST_RATIO * dp:.4g} m: the particles would be finer "
                    f"than every cell; set refinement.levels >= {need} or a coarser particles.spacing")
     elif coarsest < FINEST_RATIO * dp:
-        print(f"{config}: note: refinement.levels = {levels} makes cells down to {coarsest:.4g} m everywhere the "
-              f"bodies go, finer than half of particles.spacing = {dp:.4g} m: the pMesh does not resolve them; "
+        print(f"{config}: note: refinement.levels = {levels} refines every cell the bodies reach to {coarsest:.4g} m "
+              f"or less, finer than half of particles.spacing = {dp:.4g} m: the pMesh does not resolve such cells; "
               f"one level fewer costs less", file=sys.stderr)
     return out
 

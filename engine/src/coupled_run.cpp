@@ -61,7 +61,6 @@ struct Step {
   double solid_power = 0;           // v . b_h V summed (A10)
   int pd_substeps = 0;
   bool regroup_here = false;        // this rank's bodies left their announced boxes
-  bool remeshed = false;            // the fluid's mesh changed before this step: regrouped on the new cells
 };
 
 class CoupledRun {
@@ -178,12 +177,16 @@ class CoupledRun {
     Step s;
     s.index = step_;
     s.fluid = link_.receive_step(cells_);
-    // The fluid's mesh changed (adaptive refinement): regroup on its new cells, then the step itself follows.
+    // The fluid's mesh changed (adaptive refinement) while it solves its step: regroup on its new cells and answer
+    // with the solid fields of the particles as they are (at the end of that step) on them; the step follows.
     while (command(s.fluid) == cpl::Command::remesh) {
       clock.lap(CostSplit::wait);
       regroup(nullptr, /*remesh=*/true);
-      s.remeshed = true;
       ++remeshes_;
+      std::vector<std::vector<double>> sums;
+      const SolidView& solid = scene_->solid();
+      transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)
+      link_.send_solid(sums, false, stop_requested_);
       clock.lap(CostSplit::transfer);
       s.fluid = link_.receive_step(cells_);
     }
@@ -384,9 +387,9 @@ class CoupledRun {
 
   void send_solid(const Step& s) {
     CostSplit::Clock clock(cost_);
-    // Static scene: the fields of the first answer hold for the whole run, or until the fluid's mesh changes;
-    // the fluid does not wait for more.
-    if (!static_solid_ || s.index == first_step_ || s.remeshed) {
+    // Static scene: the fields of the first answer hold for the whole run (a changed mesh is answered when the fluid
+    // reports it, receive_fluid); the fluid does not wait for more.
+    if (!static_solid_ || s.index == first_step_) {
       const SolidView& solid = scene_->solid();
       std::vector<std::vector<double>> sums;
       transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)

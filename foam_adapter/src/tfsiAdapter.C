@@ -10,6 +10,7 @@
 #include <dlfcn.h>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 
 namespace cpl = tfsi::coupling;
 
@@ -38,6 +39,13 @@ void storeField(const Foam::fvMesh& mesh, const Foam::word& name, const Value& z
     f->store();
 }
 
+// The adapter of each mesh (one tfsiCoupling function object per mesh), for the forcing fvOption's refresh.
+std::map<const Foam::fvMesh*, Foam::tfsiAdapter*>& adapters()
+{
+    static std::map<const Foam::fvMesh*, Foam::tfsiAdapter*> all;
+    return all;
+}
+
 } // namespace
 
 
@@ -62,6 +70,7 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     meshChanged_(false)
 {
     checkCase();
+    adapters()[&mesh_] = this;
     storeField<volScalarField>(mesh_, "alpha_s", dimensionedScalar(dimless, Zero));
     // The sharpened forcing weight g(alpha_s) of (58), read by tfsiDirectForcing and written for inspection.
     storeField<volScalarField>(mesh_, "g_s", dimensionedScalar(dimless, Zero));
@@ -92,6 +101,30 @@ Foam::tfsiAdapter::tfsiAdapter(const fvMesh& mesh, const word& UName)
     measureForcing();
     endpoint_->regroup(cells_);
     execute();
+}
+
+
+Foam::tfsiAdapter::~tfsiAdapter()
+{
+    adapters().erase(&mesh_);
+}
+
+
+Foam::tfsiAdapter* Foam::tfsiAdapter::find(const fvMesh& mesh)
+{
+    const auto it = adapters().find(&mesh);
+    return it == adapters().end() ? nullptr : it->second;
+}
+
+
+void Foam::tfsiAdapter::refresh()
+{
+    if (!meshChanged_ || stopped_) return;
+    computeCells();
+    meshChanged_ = false;
+    endpoint_->remesh(header(), cells_, solid_);
+    storeSolid();
+    markRefinement();
 }
 
 
@@ -327,8 +360,8 @@ void Foam::tfsiAdapter::execute()
     const Time& t = mesh_.time();
     if (t.timeIndex() == lastExchange_ || stopped_) return;
     lastExchange_ = t.timeIndex();
-    // A refinement (or a motion) of the mesh since the last step: new cells, volumes and bounding boxes. OpenFOAM
-    // mapped alpha_s, g_s, U_s and tfsi_c onto them for the step in between; the engine now recomputes them.
+    // A change of the mesh since the last step that the forcing did not refresh (refresh()): new cells, volumes and
+    // bounding boxes, which the engine is told of first.
     const bool changed = meshChanged_;
     if (changed)
     {

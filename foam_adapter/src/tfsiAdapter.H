@@ -86,8 +86,18 @@ public:
     //- The end of the run: the stop message
     void end();
 
-    //- OpenFOAM changed the mesh (refinement or motion): the next exchange lists the cells again
+    ~tfsiAdapter();
+
+    //- OpenFOAM changed the mesh (refinement or motion): the cells are listed again before the forcing uses
+    //  the solid fields (refresh), or at the latest at the next exchange
     void meshChanged() { meshChanged_ = true; }
+
+    //- After a change of the mesh, before the forcing of the step: the engine's solid fields on the new cells
+    //  (the particles at the end of the step), instead of OpenFOAM's mapping of the old ones. Collective.
+    void refresh();
+
+    //- The adapter of this mesh's tfsiCoupling function object, or nullptr
+    static tfsiAdapter* find(const fvMesh& mesh);
 };
 
 } // End namespace Foam

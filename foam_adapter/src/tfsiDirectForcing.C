@@ -1,4 +1,5 @@
 #include "tfsiDirectForcing.H"
+#include "tfsiAdapter.H"
 #include "fvMatrices.H"
 #include "uniformDimensionedFields.H"
 #include "addToRunTimeSelectionTable.H"
@@ -42,6 +43,8 @@ Foam::fv::tfsiDirectForcing::tfsiDirectForcing
 
 void Foam::fv::tfsiDirectForcing::constrain(fvMatrix<vector>& eqn, const label)
 {
+    // The mesh changed in this step (adaptive refinement): g_s and U_s on the new cells, from the engine.
+    if (tfsiAdapter* adapter = tfsiAdapter::find(mesh_)) adapter->refresh();
     if
     (
         !mesh_.foundObject<volScalarField>("g_s")

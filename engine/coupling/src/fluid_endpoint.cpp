@@ -85,48 +85,24 @@ void FluidEndpoint::mark_exchanged(double* flag, std::size_t n, const int* owner
   }
 }
 
-void FluidEndpoint::remesh(StepHeader h, const LocalCells& cells) {
+void FluidEndpoint::remesh(StepHeader h, const LocalCells& cells, SolidCellFields& out) {
   wait_pending();
+  // The engine may be in a regroup phase it asked for in its last answer: answer it (on the new cells) first.
+  if (regroup_next_) regroup(cells);
   h.command = static_cast<double>(Command::remesh);
   h.n_cells = 0;
   const auto head = h.pack();
   const std::vector<std::vector<double>> sends(engine_ranks(), std::vector<double>(head.begin(), head.end()));
   send_all(inter_, sends, tag_velocity, timeout(), "the engine (mesh changed)");
   regroup(cells);
-  have_solid_ = false;  // a static scene answers the step on the new cells too
+  receive_solid(cells, out);
 }
 
-bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
-                             bool mesh_changed) {
-  // An engine-requested regroup reads the current cells, so it serves a changed mesh as well.
-  if (regroup_next_)
-    regroup(cells);
-  else if (mesh_changed)
-    remesh(h, cells);
+void FluidEndpoint::receive_solid(const LocalCells& cells, SolidCellFields& out) {
   const int n_engine = engine_ranks();
-  std::vector<std::vector<double>> sends(n_engine), recvs(n_engine);
-  for (int e = 0; e < n_engine; ++e) {
-    const std::vector<long>& list = cell_lists_[e];
-    h.n_cells = static_cast<double>(list.size());
-    const auto head = h.pack();
-    std::vector<double>& s = sends[e];
-    s.assign(head.begin(), head.end());
-    s.reserve(header_size + velocity_stride * list.size());
-    for (const long i : list) s.insert(s.end(), {u[3 * i], u[3 * i + 1], u[3 * i + 2]});
-    recvs[e].resize(header_size + solid_stride * list.size());
-  }
-  // Static scene (EngineHello::static_solid): the first answer holds for the whole run. The velocity still goes
-  // to the engine for its force diagnostics, but the fluid waits neither for the engine's step nor for the
-  // message to be taken: it stays in flight while the fluid solves the next step.
-  if (engine_.static_solid == 1 && have_solid_) {
-    wait_pending();  // the previous step's message, long delivered by now
-    pending_sends_ = std::move(sends);
-    pending_requests_ = post_all(inter_, pending_sends_, tag_velocity);
-    return false;
-  }
-  send_all(inter_, sends, tag_velocity, timeout(), "the engine (velocity)");
+  std::vector<std::vector<double>> recvs(n_engine);
+  for (int e = 0; e < n_engine; ++e) recvs[e].resize(header_size + solid_stride * cell_lists_[e].size());
   recv_all(inter_, recvs, tag_solid, timeout(), "the engine's solid fields");
-  have_solid_ = true;
   SolidSums sums(cells.n);
   for (int e = 0; e < n_engine; ++e) {
     const StepHeader r = StepHeader::unpack(recvs[e].data());
@@ -138,6 +114,42 @@ bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& ce
   out.us.resize(3 * cells.n);
   out.g.resize(cells.n);
   sums.finish(sharpening_law(engine_), out.alpha.data(), out.us.data(), out.g.data());
+}
+
+bool FluidEndpoint::exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
+                             bool mesh_changed) {
+  // An engine-requested regroup reads the current cells, so it serves a changed mesh as well; otherwise a changed
+  // mesh not yet told is told now (its answer is overwritten by this step's, or kept by a static scene's).
+  bool fresh = false;
+  if (regroup_next_) {
+    regroup(cells);
+  } else if (mesh_changed) {
+    remesh(h, cells, out);
+    fresh = true;
+  }
+  const int n_engine = engine_ranks();
+  std::vector<std::vector<double>> sends(n_engine);
+  for (int e = 0; e < n_engine; ++e) {
+    const std::vector<long>& list = cell_lists_[e];
+    h.n_cells = static_cast<double>(list.size());
+    const auto head = h.pack();
+    std::vector<double>& s = sends[e];
+    s.assign(head.begin(), head.end());
+    s.reserve(header_size + velocity_stride * list.size());
+    for (const long i : list) s.insert(s.end(), {u[3 * i], u[3 * i + 1], u[3 * i + 2]});
+  }
+  // Static scene (EngineHello::static_solid): the first answer holds for the whole run. The velocity still goes
+  // to the engine for its force diagnostics, but the fluid waits neither for the engine's step nor for the
+  // message to be taken: it stays in flight while the fluid solves the next step.
+  if (engine_.static_solid == 1 && have_solid_) {
+    wait_pending();  // the previous step's message, long delivered by now
+    pending_sends_ = std::move(sends);
+    pending_requests_ = post_all(inter_, pending_sends_, tag_velocity);
+    return fresh;
+  }
+  send_all(inter_, sends, tag_velocity, timeout(), "the engine (velocity)");
+  receive_solid(cells, out);
+  have_solid_ = true;
   return true;
 }
 
@@ -151,10 +163,12 @@ void FluidEndpoint::wait_pending() {
 void FluidEndpoint::stop(StepHeader h, const LocalCells& cells, bool mesh_changed) {
   wait_pending();
   // The engine regroups right after flagging it, also after the last step: answer that phase first.
-  if (regroup_next_)
+  if (regroup_next_) {
     regroup(cells);
-  else if (mesh_changed)
-    remesh(h, cells);
+  } else if (mesh_changed) {
+    SolidCellFields unused;
+    remesh(h, cells, unused);
+  }
   h.command = static_cast<double>(Command::stop);
   const auto head = h.pack();
   const int n_engine = engine_ranks();

@@ -58,10 +58,16 @@ class FluidEndpoint {
   // reaction velocity with the reaction force) to the engine ranks and receives their solid fields into
   // `out` (sized to the local cells). Returns false when nothing new arrived: a static scene is answered only
   // once, after which u goes to the engine for its diagnostics while the fluid goes on.
-  // mesh_changed (collective: the same on every fluid rank): the mesh changed topology since the last step
-  // (adaptive refinement), so `cells` are new: the engine is told (Command::remesh) and regroups on them first.
+  // mesh_changed (collective: the same on every fluid rank): the mesh changed since the last exchange and remesh()
+  // has not been called for it: that comes first.
   bool exchange(StepHeader h, const double* u, const LocalCells& cells, SolidCellFields& out,
                 bool mesh_changed = false);
+
+  // The mesh changed (adaptive refinement, collective over the fluid ranks): the engine is told (Command::remesh),
+  // both sides regroup on the new `cells`, and the engine answers with the solid fields of its particles as they
+  // are now (at the end of the step being solved) on the new cells, into `out`. So the step solved on a new mesh
+  // uses fields computed on it, not fields mapped from the old one.
+  void remesh(StepHeader h, const LocalCells& cells, SolidCellFields& out);
 
   // The field the mesh refines on (n = the local cells of the last regroup): refine_exchanged (1) for every
   // local cell some engine rank exchanges (it overlaps an active box: the bodies grown by the active margin and,
@@ -75,13 +81,13 @@ class FluidEndpoint {
   bool stop_requested() const { return stop_requested_; }
 
   // The end of the run: the stop message and the engine's acknowledgement (answering a regroup first). With
-  // mesh_changed the engine regroups on the new cells first, so that its last checkpoint holds the region the
-  // uninterrupted run would have announced on this mesh.
+  // mesh_changed (not yet told with remesh()) the engine regroups on the new cells first, so that its last
+  // checkpoint holds the region the uninterrupted run would have announced on this mesh.
   void stop(StepHeader h, const LocalCells& cells, bool mesh_changed = false);
 
  private:
   void wait_pending();
-  void remesh(StepHeader h, const LocalCells& cells);
+  void receive_solid(const LocalCells& cells, SolidCellFields& out);
 
   MPI_Comm app_, inter_;
   EngineHello engine_;

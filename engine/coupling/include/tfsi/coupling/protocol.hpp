@@ -22,7 +22,8 @@
 //              An answer with StepHeader::stop_request asks the fluid to end the run after its next step
 //              (run.stop_when: bodies_left).
 //   remesh     a header whose command is Command::remesh, when the fluid's mesh has changed (adaptive refinement):
-//              a regroup phase on the new cells follows, then the step; a static scene answers that step again.
+//              a regroup phase on the new cells follows, and the engine answers with the solid fields (as a step
+//              answer) of its particles as they are, on the new cells; the fluid's next message is its step's.
 //   stop       a step whose fluid header says Command::stop; the engine answers, then both disconnect.
 //
 // A side that fails aborts the whole job with MPI_Abort after printing its reason (mpirun then ends every
@@ -54,8 +55,8 @@ constexpr int triangle_stride = 10;  // wall triangle: patch index, three corner
 constexpr double refine_exchanged = 1.0;
 constexpr double refine_keep = 0.5;
 
-// remesh (fluid -> engine, header only): the fluid's mesh changed topology since the last step (adaptive
-// refinement); the regroup phase follows at once, on the new cells, and then this step's message.
+// remesh (fluid -> engine, header only): the fluid's mesh changed (adaptive refinement); the regroup phase on the new
+// cells follows at once, then the engine's answer of solid fields on them.
 enum class Command : int { step = 1, stop = 2, remesh = 3 };
 
 // The sharpening g(alpha) of eq. (58) the forcing uses (cell_fields.hpp).
