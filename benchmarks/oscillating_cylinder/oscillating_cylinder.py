@@ -217,7 +217,7 @@ def run_one(out, n, steps_per_period, np_fluid, band_n=None, reuse=False, levels
                                      float(np.sqrt(np.mean((ours - data[:, 1]) ** 2)) / peak))
             yy = np.linspace(-1.5, 1.5, 121)
             curves[(comp, ph, x)] = (yy, sample(k, np.full_like(yy, x * D), yy * D) / UM, data)
-    label = f"D/{n}" + (f", band D/{band_n}" if band_n else "") + (f" + {levels} levels (D/{n * 2 ** levels})"
+    label = f"D/{n}" + (f", band D/{band_n}" if band_n else "") + (f" + {levels} level{'s' if levels > 1 else ''} (D/{n * 2 ** levels})"
                                                                    if levels else "")
     t_cells, n_cells = fc.cells_over_time(os.path.join(run_dir, "output", f"{name}_coupling.csv"))
     return dict(name=name, n=n, label=label, run_dir=run_dir, cells=int(n_cells.max()), mean_cells=float(n_cells.mean()),
