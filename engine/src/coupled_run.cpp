@@ -177,16 +177,9 @@ class CoupledRun {
     Step s;
     s.index = step_;
     s.fluid = link_.receive_step(cells_);
-    // The fluid's mesh changed (adaptive refinement) while it solves its step: regroup on its new cells and answer
-    // with the solid fields of the particles as they are (at the end of that step) on them; the step follows.
-    while (command(s.fluid) == cpl::Command::remesh) {
+    while (command(s.fluid) == cpl::Command::remesh) {  // the fluid's mesh changed while it solves its step
       clock.lap(CostSplit::wait);
-      regroup(nullptr, /*remesh=*/true);
-      ++remeshes_;
-      std::vector<std::vector<double>> sums;
-      const SolidView& solid = scene_->solid();
-      transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)
-      link_.send_solid(sums, false, stop_requested_);
+      answer_remesh();
       clock.lap(CostSplit::transfer);
       s.fluid = link_.receive_step(cells_);
     }
@@ -194,6 +187,17 @@ class CoupledRun {
     s.body_forces.assign(3 * cfg_.bodies.size(), 0.0);
     clock.lap(CostSplit::wait);  // the fluid's step (its solve and its side of the exchange)
     return s;
+  }
+
+  // The fluid's mesh changed (adaptive refinement, docs/refinement.md): regroup on its new cells and answer with the
+  // solid fields of the particles as they are (at the end of the step the fluid is solving) on them.
+  void answer_remesh() {
+    regroup(nullptr, /*remesh=*/true);
+    ++remeshes_;
+    std::vector<std::vector<double>> sums;
+    const SolidView& solid = scene_->solid();
+    transfer_.solid_partial_sums(solid.x.data(), solid.v.data(), solid.size(), sums);  // B' (40), B (37)
+    link_.send_solid(sums, false, stop_requested_);
   }
 
   // The fluid velocity at the particles and the force (32) on each body, from the velocities just received.
