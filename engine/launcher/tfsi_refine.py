@@ -230,7 +230,7 @@ dynamicRefineFvMeshCoeffs
             return fail(f"{sol}: cannot add a pcorr solver: {add.stderr.strip()}")
     foam("-entry", "PIMPLE/correctPhi", "-set" if foam("-entry", "PIMPLE/correctPhi", "-value").returncode == 0
          else "-add", "yes")
-    print(f"refinement: {case}/constant/dynamicMeshDict written ({int(r['levels'])} levels every "
+    print(f"refinement: the run's case/constant/dynamicMeshDict written ({int(r['levels'])} levels every "
           f"{int(r['interval'])} steps on tfsi_refine)")
     return 0
 
