@@ -13,11 +13,13 @@ A config without `refinement:` needs nothing: both exit 0 and change nothing. do
 import gzip
 import os
 import re
-import subprocess
 import sys
 
 import numpy as np
 import yaml
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tfsi_case  # noqa: E402  (foamDictionary edits, the points reader)
 
 HEADER = 'FoamFile { version 2.0; format ascii; class dictionary; location "%s"; object %s; }\n'
 
@@ -36,63 +38,58 @@ def fail(msg):
 
 
 # ---- reading an OpenFOAM polyMesh (ASCII or binary, optionally gzipped) -----------------------------------------
-def _read(path):
-    for p in (path, path + ".gz"):
+# The points are read by tfsi_case.read_points (the mesh bounds' reader); the label lists here.
+def _mesh_file(mesh, name):
+    for p in (os.path.join(mesh, name), os.path.join(mesh, name + ".gz")):
         if os.path.isfile(p):
-            with (gzip.open if p.endswith(".gz") else open)(p, "rb") as f:
-                return f.read()
-    return None
+            return p
+    return os.path.join(mesh, name)
 
 
-def _split_header(data):
-    if b"FoamFile" not in data:
-        return "", 0
-    end = data.find(b"}", data.find(b"FoamFile")) + 1
-    return data[:end].decode("latin-1"), end
+def _list_at(data, pos):
+    """(n, body): the length and first byte of the OpenFOAM list that starts at or after byte pos."""
+    m = re.compile(rb"(\d+)\s*\(").search(data, pos)
+    return int(m.group(1)), m.end()
+
+
+def _open_list(path):
+    """(data, header, label dtype, n, body): the file's bytes and FoamFile header, and the length and first byte of
+    the list after the header."""
+    with (gzip.open if path.endswith(".gz") else open)(path, "rb") as f:
+        data = f.read()
+    header = ""
+    pos = 0
+    if b"FoamFile" in data:
+        pos = data.find(b"}", data.find(b"FoamFile")) + 1
+        header = data[:pos].decode("latin-1")
+    dtype = "<i8" if re.search(r"label=64", header) else "<i4"
+    return (data, header, dtype) + _list_at(data, pos)
+
+
+def _binary(header):
+    return re.search(r"format\s+binary", header) is not None
 
 
 def read_labels(path):
     """A labelList (owner, neighbour) as an int array."""
-    data = _read(path)
-    header, pos = _split_header(data)
-    m = re.compile(rb"(\d+)\s*\(").search(data, pos)
-    n, body = int(m.group(1)), m.end()
-    if re.search(r"format\s+binary", header):
-        size = 8 if re.search(r"label=64", header) else 4
-        return np.frombuffer(data[body:body + n * size], dtype="<i8" if size == 8 else "<i4").astype(np.int64)
+    data, header, dtype, n, body = _open_list(path)
+    if _binary(header):
+        size = np.dtype(dtype).itemsize
+        return np.frombuffer(data[body:body + n * size], dtype=dtype).astype(np.int64)
     end = data.index(b")", body)
     return np.array(data[body:end].split(), dtype=np.int64)
 
 
-def read_points(path):
-    data = _read(path)
-    header, pos = _split_header(data)
-    m = re.compile(rb"(\d+)\s*\(").search(data, pos)
-    n, body = int(m.group(1)), m.end()
-    if re.search(r"format\s+binary", header):
-        size = 4 if re.search(r"scalar=32", header) else 8
-        return np.frombuffer(data[body:body + 3 * n * size], dtype="<f4" if size == 4 else "<f8").reshape(n, 3)
-    nums = re.findall(rb"\(\s*(\S+)\s+(\S+)\s+([^\s)]+)\s*\)", data[body:])[:n]
-    return np.array(nums, dtype=float)
-
-
 def read_faces(path):
     """The faces as (offsets, point labels): face f has the points labels[offsets[f]:offsets[f + 1]]."""
-    data = _read(path)
-    header, pos = _split_header(data)
-    if re.search(r"format\s+binary", header) or "faceCompactList" in header:
-        size = 8 if re.search(r"label=64", header) else 4
-        dt = "<i8" if size == 8 else "<i4"
-        m = re.compile(rb"(\d+)\s*\(").search(data, pos)
-        n, body = int(m.group(1)), m.end()
-        offsets = np.frombuffer(data[body:body + n * size], dtype=dt).astype(np.int64)
-        m2 = re.compile(rb"(\d+)\s*\(").search(data, body + n * size + 1)
-        k, body2 = int(m2.group(1)), m2.end()
-        labels = np.frombuffer(data[body2:body2 + k * size], dtype=dt).astype(np.int64)
+    data, header, dtype, n, body = _open_list(path)
+    if _binary(header) or "faceCompactList" in header:
+        size = np.dtype(dtype).itemsize
+        offsets = np.frombuffer(data[body:body + n * size], dtype=dtype).astype(np.int64)
+        k, body2 = _list_at(data, body + n * size + 1)
+        labels = np.frombuffer(data[body2:body2 + k * size], dtype=dtype).astype(np.int64)
         return offsets, labels
-    m = re.compile(rb"(\d+)\s*\(").search(data, pos)
-    n = int(m.group(1))
-    faces = re.findall(rb"(\d+)\(([^)]*)\)", data[m.end():])[:n]
+    faces = re.findall(rb"(\d+)\(([^)]*)\)", data[body:])[:n]
     counts = np.array([int(c) for c, _ in faces], dtype=np.int64)
     labels = np.array(b" ".join(p for _, p in faces).split(), dtype=np.int64)
     return np.concatenate([[0], np.cumsum(counts)]), labels
@@ -102,10 +99,10 @@ def cell_shapes_and_sizes(case):
     """Per cell: its number of faces, whether every face has 4 points, and its size: the middle one of its three
     bounding-box extents (the cell size of a hexahedron, in 2D and 3D alike, whatever the thickness of a 2D mesh)."""
     mesh = os.path.join(case, "constant", "polyMesh")
-    pts = read_points(os.path.join(mesh, "points"))
-    offsets, labels = read_faces(os.path.join(mesh, "faces"))
-    owner = read_labels(os.path.join(mesh, "owner"))
-    neigh = read_labels(os.path.join(mesh, "neighbour"))
+    pts = np.array(tfsi_case.read_points(_mesh_file(mesh, "points")), dtype=float)
+    offsets, labels = read_faces(_mesh_file(mesh, "faces"))
+    owner = read_labels(_mesh_file(mesh, "owner"))
+    neigh = read_labels(_mesh_file(mesh, "neighbour"))
     n_cells = int(max(owner.max(), neigh.max() if len(neigh) else 0)) + 1
     n_faces = len(offsets) - 1
     face_points = np.diff(offsets)
@@ -217,19 +214,13 @@ dynamicRefineFvMeshCoeffs
 }}
 """)
     sol = os.path.join(case, "system", "fvSolution")
-    env = dict(os.environ)
-    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
-
-    def foam(*args):
-        return subprocess.run(["foamDictionary", *args, sol], capture_output=True, text=True, env=env)
-    if foam("-entry", "solvers/pcorr", "-value").returncode != 0 and \
-            foam("-entry", 'solvers/"pcorr.*"', "-value").returncode != 0:
-        add = foam("-entry", 'solvers/"pcorr.*"', "-add",
-                   "{ solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }")
-        if add.returncode != 0:
-            return fail(f"{sol}: cannot add a pcorr solver: {add.stderr.strip()}")
-    foam("-entry", "PIMPLE/correctPhi", "-set" if foam("-entry", "PIMPLE/correctPhi", "-value").returncode == 0
-         else "-add", "yes")
+    try:
+        if tfsi_case.value(sol, "solvers/pcorr") is None and tfsi_case.value(sol, 'solvers/"pcorr.*"') is None:
+            tfsi_case.foam_add(case, "system/fvSolution", 'solvers/"pcorr.*"',
+                               "{ solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }")
+        tfsi_case.foam_set(case, "system/fvSolution", "PIMPLE/correctPhi", "yes")
+    except RuntimeError as e:
+        return fail(f"{sol}: {e}")
     print(f"refinement: the run's case/constant/dynamicMeshDict written ({int(r['levels'])} levels every "
           f"{int(r['interval'])} steps on tfsi_refine)")
     return 0

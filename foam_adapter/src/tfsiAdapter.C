@@ -117,11 +117,18 @@ Foam::tfsiAdapter* Foam::tfsiAdapter::find(const fvMesh& mesh)
 }
 
 
-void Foam::tfsiAdapter::refresh()
+bool Foam::tfsiAdapter::listCellsIfChanged()
 {
-    if (!meshChanged_ || stopped_) return;
+    if (!meshChanged_) return false;
     computeCells();
     meshChanged_ = false;
+    return true;
+}
+
+
+void Foam::tfsiAdapter::refresh()
+{
+    if (stopped_ || !listCellsIfChanged()) return;
     endpoint_->remesh(header(), cells_, solid_);
     storeSolid();
     markRefinement();
@@ -362,12 +369,7 @@ void Foam::tfsiAdapter::execute()
     lastExchange_ = t.timeIndex();
     // A change of the mesh since the last step that the forcing did not refresh (refresh()): new cells, volumes and
     // bounding boxes, which the engine is told of first.
-    const bool changed = meshChanged_;
-    if (changed)
-    {
-        computeCells();
-        meshChanged_ = false;
-    }
+    const bool changed = listCellsIfChanged();
     measureForcing();
     const volVectorField& U = mesh_.lookupObject<volVectorField>(UName_);
     const double* u = buffer(U.primitiveField());
@@ -417,12 +419,7 @@ void Foam::tfsiAdapter::storeSolid()
 void Foam::tfsiAdapter::end()
 {
     if (stopped_ || inter_ == MPI_COMM_NULL) return;
-    const bool changed = meshChanged_;
-    if (changed)
-    {
-        computeCells();
-        meshChanged_ = false;
-    }
+    const bool changed = listCellsIfChanged();
     measureForcing();
     endpoint_->stop(header(), cells_, changed);
     stopped_ = true;

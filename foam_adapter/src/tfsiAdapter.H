@@ -63,6 +63,8 @@ class tfsiAdapter
         void connect();
         void checkCase() const;
         void computeCells();
+        //- After a change of the mesh: its cells as buffers again (computeCells); false when it did not change
+        bool listCellsIfChanged();
         void sendBoundary();
         void measureForcing();
         void storeSolid();
